@@ -1,0 +1,13 @@
+# Source this file (bash) to use the built workspace: the venv and the colcon install.
+_mka_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck disable=SC1091
+source "$_mka_root/.venv/bin/activate"
+# colcon's generated local_setup.sh references unset variables; relax nounset around it.
+_mka_nounset=$([[ $- == *u* ]] && echo 1 || true)
+set +u
+# shellcheck disable=SC1091
+COLCON_CURRENT_PREFIX="$_mka_root/install" source "$_mka_root/install/local_setup.sh"
+[[ -n "$_mka_nounset" ]] && set -u
+export MUJOCO_GL=${MUJOCO_GL:-egl}
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42}
+unset _mka_root _mka_nounset

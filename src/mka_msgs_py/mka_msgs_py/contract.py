@@ -1,0 +1,56 @@
+"""Default topic names, frame ids, keypoint roles and joint/actuator names.
+
+Every name here is only a default: nodes expose each as a ROS parameter.
+"""
+from __future__ import annotations
+
+from typing import Final
+
+# Topics (DESIGN.md section 3).
+COLOR_TOPIC: Final = "/camera/camera/color/image_raw"
+DEPTH_TOPIC: Final = "/camera/camera/aligned_depth_to_color/image_raw"
+CAMERA_INFO_TOPIC: Final = "/camera/camera/color/camera_info"
+TASK_TOPIC: Final = "/mka/task"
+KEYPOINTS_TOPIC: Final = "/mka/keypoints"
+KEYPOINTS_DEBUG_TOPIC: Final = "/mka/keypoints/debug"
+MARKERS_TOPIC: Final = "/mka/markers"
+WRIST_POSE_TOPIC: Final = "/mka/grasp/wrist_pose"
+PREGRASP_POSE_TOPIC: Final = "/mka/grasp/pregrasp_pose"
+HAND_COMMAND_TOPIC: Final = "/mka/grasp/hand_command"
+JOINT_STATES_TOPIC: Final = "/joint_states"
+JOINT_TRAJECTORY_TOPIC: Final = "/scaled_joint_trajectory_controller/joint_trajectory"
+DIAGNOSTICS_TOPIC: Final = "/diagnostics"
+
+# Frames.
+CAMERA_FRAME: Final = "camera_color_optical_frame"
+BASE_FRAME: Final = "base_link"
+FLANGE_FRAME: Final = "tool0"
+
+# Keypoint roles, in the order of the poses in a keypoint PoseArray.
+ROLE_FUNCTIONAL: Final = "functional_finger"
+ROLE_LITTLE: Final = "little_finger"
+ROLE_WRIST: Final = "wrist"
+KEYPOINT_ROLES: Final = (ROLE_FUNCTIONAL, ROLE_LITTLE, ROLE_WRIST)
+
+# Inspire RH56 actuators, in register order; positions 0..1000 (1000 open, -1 hold).
+HAND_ACTUATORS: Final = ("little", "ring", "middle", "index", "thumb_bend", "thumb_rotation")
+HAND_OPEN: Final = 1000
+HAND_CLOSED: Final = 0
+HAND_HOLD: Final = -1
+
+UR_JOINTS: Final = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+
+# FAH classes in index order (DESIGN.md section 7).
+AFFORDANCES: Final = ("hold", "press", "click", "clamp", "grip", "open")
+TOOLS: Final = (
+    "screwdriver", "plug", "kettle", "hammer", "spraybottle", "stapler",
+    "flashlight", "bottle", "cup", "mouse", "knife", "pliers",
+    "spatula", "scissors", "doorhandle", "lightswitch", "drill", "valve",
+)

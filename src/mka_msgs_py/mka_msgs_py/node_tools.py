@@ -1,0 +1,81 @@
+"""Small rclpy helpers shared by every node: QoS, stamps, parameters, diagnostics.
+
+This is the one module of ``mka_msgs_py`` that imports ``rclpy``; the pure core
+never imports it.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping, Type, TypeVar
+
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, DurabilityPolicy
+from rclpy.time import Time
+
+from .contract import DIAGNOSTICS_TOPIC
+from .diagnostics import OK, make_array, make_status
+
+C = TypeVar("C")
+
+
+def camera_qos(depth: int = 5) -> QoSProfile:
+    """Reliable, keep-last QoS compatible with realsense-ros' SYSTEM_DEFAULT image topics."""
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                      depth=depth, durability=DurabilityPolicy.VOLATILE)
+
+
+def stamp_to_sec(stamp: Any) -> float:
+    """``builtin_interfaces/Time`` -> seconds."""
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
+
+
+def age_s(node: Node, stamp: Any) -> float:
+    """Seconds between ``stamp`` and the node's clock now."""
+    return (node.get_clock().now() - Time.from_msg(stamp)).nanoseconds * 1e-9
+
+
+def declare_config(node: Node, config_type: Type[C], prefix: str = "",
+                   overrides: Mapping[str, Any] | None = None) -> C:
+    """Declare one ROS parameter per field of a dataclass config and return the filled config.
+
+    Fields of type ``tuple``/``list`` become array parameters. ``overrides`` replace
+    the dataclass defaults (e.g. values computed by the node).
+    """
+    defaults = config_type()
+    values = {}
+    for field in dataclasses.fields(config_type):
+        default = (overrides or {}).get(field.name, getattr(defaults, field.name))
+        if isinstance(default, tuple):
+            default = list(default)
+        name = f"{prefix}{field.name}"
+        value = node.declare_parameter(name, default).value
+        if isinstance(getattr(defaults, field.name), tuple):
+            value = tuple(value)
+        values[field.name] = value
+    return config_type(**values)
+
+
+class DiagnosticsReporter:
+    """Publishes one ``DiagnosticStatus`` named after the node on ``/diagnostics``."""
+
+    def __init__(self, node: Node, topic: str = DIAGNOSTICS_TOPIC, hardware_id: str = "") -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        self._node = node
+        self._name = node.get_fully_qualified_name()
+        self._hardware_id = hardware_id
+        self._publisher = node.create_publisher(DiagnosticArray, topic, 10)
+        self.level = OK
+        self.message = "starting"
+
+    def report(self, level: int, message: str, values: Mapping[str, Any] | None = None) -> None:
+        """Publish the node's state now; warnings and errors also go to the log."""
+        self.level, self.message = level, message
+        status = make_status(self._name, level, message, values, self._hardware_id)
+        self._publisher.publish(make_array([status], self._node.get_clock().now().to_msg()))
+        if level == OK:
+            self._node.get_logger().debug(message)
+        elif level == 1:
+            self._node.get_logger().warning(message)
+        else:
+            self._node.get_logger().error(message)

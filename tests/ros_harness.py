@@ -1,0 +1,92 @@
+"""Helpers for tests that run real rclpy nodes: an isolated context, a spinning
+executor, waiting on conditions, and installed node executables as subprocesses."""
+from __future__ import annotations
+
+import contextlib
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+from typing import Callable, Iterator, Sequence
+
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+
+REPO = Path(__file__).resolve().parents[1]
+INSTALL = REPO / "install"
+
+
+class RosHarness:
+    """Owns an rclpy context and a background executor; create nodes with :meth:`node`."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        with contextlib.suppress(Exception):
+            self.executor.spin()
+
+    def node(self, name: str, **kwargs) -> Node:
+        created = rclpy.create_node(name, context=self.context, **kwargs)
+        self.executor.add_node(created)
+        return created
+
+    def add(self, node: Node) -> Node:
+        self.executor.add_node(node)
+        return node
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=2.0)
+        for node in list(self.executor.get_nodes()):
+            node.destroy_node()
+        rclpy.shutdown(context=self.context)
+        self._thread.join(timeout=2.0)
+
+
+@contextlib.contextmanager
+def ros_harness() -> Iterator[RosHarness]:
+    harness = RosHarness()
+    try:
+        yield harness
+    finally:
+        harness.close()
+
+
+def wait_for(predicate: Callable[[], bool], timeout: float = 10.0, period: float = 0.02) -> bool:
+    """Poll ``predicate`` until true or ``timeout`` seconds pass; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(period)
+    return bool(predicate())
+
+
+def executable(package: str, name: str) -> Path:
+    """Path of an installed console script, where ``ros2 run package name`` finds it."""
+    path = INSTALL / package / "lib" / package / name
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} missing: run scripts/setup.sh")
+    return path
+
+
+@contextlib.contextmanager
+def run_node(package: str, name: str, args: Sequence[str] = ()) -> Iterator[subprocess.Popen]:
+    """Start an installed node as a subprocess (``ros2 run`` equivalent); stop it on exit."""
+    process = subprocess.Popen([str(executable(package, name)), *args], env=dict(os.environ),
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        yield process
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
