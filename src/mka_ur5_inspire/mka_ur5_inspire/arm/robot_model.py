@@ -1,0 +1,150 @@
+"""The UR5 + Inspire hand kinematic model (Pinocchio), loaded from example-robot-data.
+
+Frames (all transforms are 4x4, metres):
+
+- ``base_link``: the ROS robot base frame, the frame every pose topic uses.
+- ``base``: the UR controller's base frame, in which the UR DH table holds. In the
+  ``ur_description`` URDF it is ``base_link`` turned by pi about z
+  (``base_link-base_fixed_joint``); :attr:`Ur5Model.base_link_from_dh_base` reads that
+  transform from the URDF, so ``fk_flange(q) == base_link_from_dh_base @ DH(q)``.
+- ``tool0``: the UR flange.
+- hand: the Inspire hand's base, ``tool0 @ flange_from_hand`` (calibration ``hand_mount``).
+- hand keypoints: the calibrated triangle (functional finger, little finger, wrist) given
+  in ``tool0`` by ``config/cell_calibration.yaml``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from mka_msgs_py.calibration import load_calibration
+from mka_msgs_py.contract import BASE_FRAME, FLANGE_FRAME, UR_JOINTS
+from mka_msgs_py.poses import transform_points
+
+ROBOT_DATA_DISTRIBUTION = "example-robot-data"
+UR5_URDF_RELATIVE = "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+
+
+class RobotModelError(RuntimeError):
+    """The robot description cannot be found or does not have the expected joints/frames."""
+
+
+def robot_data_share() -> Path:
+    """``share/example-robot-data`` inside the installed ``example-robot-data`` wheel."""
+    try:
+        distribution = metadata.distribution(ROBOT_DATA_DISTRIBUTION)
+    except metadata.PackageNotFoundError:
+        raise RobotModelError(f"the Python package {ROBOT_DATA_DISTRIBUTION!r} is not installed "
+                              "(pip install example-robot-data)") from None
+    return Path(distribution.locate_file("cmeel.prefix/share/example-robot-data"))
+
+
+def ur5_urdf_path() -> Path:
+    """Path of ``ur_description/urdf/ur5_robot.urdf`` in the installed example-robot-data.
+
+    Meshes referenced by ``package://`` URIs resolve against :func:`robot_data_share`
+    ``/robots``.
+    """
+    path = robot_data_share() / "robots/ur_description/urdf/ur5_robot.urdf"
+    if not path.is_file():
+        raise RobotModelError(f"UR5 URDF not found at {path}; is example-robot-data complete?")
+    return path
+
+
+@dataclass(frozen=True)
+class RobotModelConfig:
+    """Which robot description and cell geometry to load.
+
+    ``urdf_path``: URDF file; empty means the example-robot-data UR5 (:func:`ur5_urdf_path`).
+    ``base_frame`` / ``flange_frame`` / ``dh_base_frame``: URDF frame names (see module doc).
+    ``calibration``: cell calibration YAML (name in ``config/`` or a path).
+    ``functional_finger``: which calibrated hand triangle gives the hand keypoints
+    (``index`` or ``thumb``).
+    """
+
+    urdf_path: str = ""
+    base_frame: str = BASE_FRAME
+    flange_frame: str = FLANGE_FRAME
+    dh_base_frame: str = "base"
+    calibration: str = "cell_calibration.yaml"
+    functional_finger: str = "index"
+
+
+class Ur5Model:
+    """Pinocchio model of the arm with the hand mount and hand keypoints attached to tool0.
+
+    Joint vectors are ordered as :data:`mka_msgs_py.contract.UR_JOINTS`, radians.
+    Not thread-safe: one instance owns one ``pinocchio.Data``.
+    """
+
+    def __init__(self, config: RobotModelConfig = RobotModelConfig()):
+        self.config = config
+        path = Path(config.urdf_path) if config.urdf_path else ur5_urdf_path()
+        if not path.is_file():
+            raise RobotModelError(f"URDF {path} does not exist")
+        self.model = pin.buildModelFromUrdf(str(path))
+        self.data = self.model.createData()
+        names = tuple(self.model.names[1:])
+        if names != UR_JOINTS or self.model.nq != len(UR_JOINTS):
+            raise RobotModelError(f"{path} has joints {names}, expected {UR_JOINTS}")
+        self._base_id = self._frame_id(config.base_frame)
+        self._flange_id = self._frame_id(config.flange_frame)
+        self._dh_id = self._frame_id(config.dh_base_frame)
+        calibration = load_calibration(config.calibration)
+        self.flange_from_hand = calibration.flange_from_hand
+        self.keypoints_in_flange = calibration.triangle(config.functional_finger).as_array()
+        self.lower = self.model.lowerPositionLimit.copy()
+        self.upper = self.model.upperPositionLimit.copy()
+        self.velocity_limit = self.model.velocityLimit.copy()
+        pin.framesForwardKinematics(self.model, self.data, pin.neutral(self.model))
+        base = self.data.oMf[self._base_id]
+        self._world_to_base = base.inverse()
+        self.base_link_from_dh_base = (base.inverse() * self.data.oMf[self._dh_id]).homogeneous
+
+    def _frame_id(self, name: str) -> int:
+        if not self.model.existFrame(name):
+            raise RobotModelError(f"frame {name!r} is not in the URDF")
+        return self.model.getFrameId(name)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return UR_JOINTS
+
+    def _joints(self, q) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.model.nq,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"joint vector must be {self.model.nq} finite values (rad), got {q}")
+        return q
+
+    def flange_placement(self, q) -> pin.SE3:
+        """``tool0`` in ``base_link`` as a ``pinocchio.SE3`` (updates the internal data)."""
+        pin.framesForwardKinematics(self.model, self.data, self._joints(q))
+        return self._world_to_base * self.data.oMf[self._flange_id]
+
+    def fk_flange(self, q) -> np.ndarray:
+        """4x4 pose of ``tool0`` in ``base_link``."""
+        return self.flange_placement(q).homogeneous
+
+    def fk_hand(self, q) -> np.ndarray:
+        """4x4 pose of the hand base (``tool0 @ flange_from_hand``) in ``base_link``."""
+        return self.fk_flange(q) @ self.flange_from_hand
+
+    def fk_keypoints(self, q) -> np.ndarray:
+        """``(3, 3)`` hand keypoints (functional, little, wrist) in ``base_link``, metres."""
+        return transform_points(self.fk_flange(q), self.keypoints_in_flange)
+
+    def flange_jacobian(self, q) -> np.ndarray:
+        """``(6, 6)`` Jacobian of ``tool0`` in its own frame (``pin.LOCAL``)."""
+        q = self._joints(q)
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        return pin.getFrameJacobian(self.model, self.data, self._flange_id, pin.LOCAL)
+
+    def within_limits(self, q, tolerance: float = 0.0) -> bool:
+        """True when every joint is inside its URDF position limits (+ ``tolerance`` rad)."""
+        q = self._joints(q)
+        return bool(np.all(q >= self.lower - tolerance) and np.all(q <= self.upper + tolerance))
