@@ -1,0 +1,1 @@
+"""Scoring keypoint predictions against FAH heatmaps: metrics, heatmap rendering, baselines, reports."""
