@@ -1,0 +1,113 @@
+"""The one interface every arm backend implements, and the factory that builds them by name.
+
+A backend owns the connection to one arm (a simulation, the UR ROS 2 driver, ur_rtde, a
+MuJoCo scene). Contract:
+
+- ``connect()``: open the connection; raises :class:`BackendError` when it cannot.
+- ``state()``: latest measured :class:`ArmState` (joints in ``UR_JOINTS`` order, rad).
+- ``execute(trajectory)``: start a validated :class:`SampledTrajectory` and return at
+  once; ``state().active`` is True until it has finished or was stopped.
+- ``stop()``: halt now (the arm holds its current position); safe to call any time.
+- ``close()``: release the connection (default: ``stop()``).
+
+Backends are registered in :data:`BACKENDS` as ``"module:Class"`` strings so that the
+factory imports only the one asked for (``ur_rtde`` and ``mujoco`` are optional
+dependencies). A backend class has a ``Config`` dataclass (its parameters, declared as ROS
+parameters ``<backend name>.<field>`` by driver_node) and is built as ``Class(config)``.
+"""
+from __future__ import annotations
+
+import abc
+import importlib
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .trajectory import SampledTrajectory
+
+
+class BackendError(RuntimeError):
+    """A backend cannot connect, lost its connection, or refused a command."""
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """Measured arm state.
+
+    ``positions`` (rad) and ``velocities`` (rad/s) in ``UR_JOINTS`` order; ``stamp_s``:
+    time of the measurement on the backend's clock (seconds); ``active``: a trajectory is
+    being executed.
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    stamp_s: float
+    active: bool = False
+
+
+@dataclass(frozen=True)
+class NoConfig:
+    """Parameters of a backend that has none."""
+
+
+class ArmBackend(abc.ABC):
+    """Base class of every arm backend (see the module docstring for the contract)."""
+
+    Config: ClassVar[type] = NoConfig
+
+    @abc.abstractmethod
+    def connect(self) -> None:
+        """Open the connection to the arm."""
+
+    @abc.abstractmethod
+    def state(self) -> ArmState:
+        """Latest measured state; raises :class:`BackendError` before any measurement."""
+
+    @abc.abstractmethod
+    def execute(self, trajectory: SampledTrajectory) -> None:
+        """Start ``trajectory`` (already validated) and return without waiting."""
+
+    @abc.abstractmethod
+    def stop(self) -> None:
+        """Halt at once and drop the running trajectory."""
+
+    def close(self) -> None:
+        """Release the connection."""
+        self.stop()
+
+
+BACKENDS: dict[str, str] = {
+    "sim": "mka_ur5_inspire.arm.sim_backend:SimBackend",
+    "rtde": "mka_ur5_inspire.arm.rtde_backend:RtdeBackend",
+    "ros_ur_driver": "mka_ur5_inspire.arm.ros.ur_driver_backend:RosUrDriverBackend",
+}
+
+
+def register_backend(name: str, target: str) -> None:
+    """Add a backend as ``"package.module:Class"`` (e.g. the MuJoCo one)."""
+    if ":" not in target:
+        raise ValueError(f"backend target must be 'module:Class', got {target!r}")
+    BACKENDS[name] = target
+
+
+def backend_class(name: str) -> type[ArmBackend]:
+    """Import and return the backend class registered under ``name``."""
+    try:
+        module_name, class_name = BACKENDS[name].split(":")
+    except KeyError:
+        raise BackendError(f"unknown arm backend {name!r}; known: {sorted(BACKENDS)}") from None
+    cls = getattr(importlib.import_module(module_name), class_name)
+    if not issubclass(cls, ArmBackend):
+        raise BackendError(f"{BACKENDS[name]} is not an ArmBackend")
+    return cls
+
+
+def create_backend(name: str, config: object | None = None, **context) -> ArmBackend:
+    """Build the backend ``name`` with its ``Config`` (defaults when None).
+
+    ``context`` carries run-time objects a backend needs besides its parameters (the
+    rclpy node for ``ros_ur_driver``).
+    """
+    cls = backend_class(name)
+    return cls(config if config is not None else cls.Config(), **context)
