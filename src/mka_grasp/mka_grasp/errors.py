@@ -1,0 +1,30 @@
+"""Typed errors of the grasp core: each names what is wrong with its input."""
+from __future__ import annotations
+
+
+class KeypointError(ValueError):
+    """Object keypoints that cannot produce a grasp.
+
+    ``reason`` is one of the class constants, so callers (and diagnostics) can
+    tell the cases apart without parsing the message.
+    """
+
+    WRONG_SHAPE = "wrong_shape"
+    NON_FINITE = "non_finite"
+    COINCIDENT = "coincident"
+    COLLINEAR = "collinear"
+    RESIDUAL = "residual_too_large"
+    UNKNOWN_FRAME = "unknown_frame"
+    STALE = "stale"
+
+    def __init__(self, reason: str, message: str) -> None:
+        super().__init__(f"{reason}: {message}")
+        self.reason = reason
+
+
+class CalibrationError(ValueError):
+    """A hand-keypoint triangle in the calibration that is degenerate or implausible."""
+
+
+class GestureError(ValueError):
+    """A gesture table that is malformed, or a task with no gesture."""
