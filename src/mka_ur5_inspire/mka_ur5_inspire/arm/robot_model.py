@@ -29,6 +29,19 @@ ROBOT_DATA_DISTRIBUTION = "example-robot-data"
 UR5_URDF_RELATIVE = "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
 
 
+_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+
+
+def _rotate_about_axis(rotation: np.ndarray, axis: int, angles: np.ndarray) -> np.ndarray:
+    """``rotation @ R_axis(angles)`` for ``(n, 3, 3)`` rotations and ``(n,)`` angles (rad)."""
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    result = rotation.copy()
+    result[:, :, i] = c * rotation[:, :, i] + s * rotation[:, :, j]
+    result[:, :, j] = c * rotation[:, :, j] - s * rotation[:, :, i]
+    return result
+
+
 class RobotModelError(RuntimeError):
     """The robot description cannot be found or does not have the expected joints/frames."""
 
@@ -104,6 +117,20 @@ class Ur5Model:
         base = self.data.oMf[self._base_id]
         self._world_to_base = base.inverse()
         self.base_link_from_dh_base = (base.inverse() * self.data.oMf[self._dh_id]).homogeneous
+        self._placements, self._axes = self._serial_chain(path)
+
+    def _serial_chain(self, path: Path) -> tuple[list, list]:
+        placements, axes = [], []
+        for index in range(1, self.model.njoints):
+            if self.model.parents[index] != index - 1:
+                raise RobotModelError(f"{path} is not a serial chain")
+            kind = self.model.joints[index].shortname()
+            if kind not in _AXES:
+                raise RobotModelError(f"joint {self.model.names[index]} is {kind}, "
+                                      "expected a revolute joint about x, y or z")
+            placements.append(self.model.jointPlacements[index])
+            axes.append(_AXES[kind])
+        return placements, axes
 
     def _frame_id(self, name: str) -> int:
         if not self.model.existFrame(name):
@@ -143,6 +170,38 @@ class Ur5Model:
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         return pin.getFrameJacobian(self.model, self.data, self._flange_id, pin.LOCAL)
+
+    def fk_flange_batch(self, joints: np.ndarray) -> np.ndarray:
+        """``(n, 4, 4)`` tool0 poses in ``base_link`` for ``(n, 6)`` joint rows (vectorised).
+
+        Walks the same Pinocchio joint placements as :meth:`fk_flange`; used to check
+        whole sampled trajectories at once.
+        """
+        joints = np.asarray(joints, dtype=float)
+        if joints.ndim != 2 or joints.shape[1] != self.model.nq:
+            raise ValueError(f"joint rows must be (n, {self.model.nq}), got {joints.shape}")
+        count = joints.shape[0]
+        rotation = np.repeat(self._world_to_base.rotation[None], count, axis=0)
+        translation = np.repeat(self._world_to_base.translation[None], count, axis=0)
+        for index, (placement, axis) in enumerate(zip(self._placements, self._axes)):
+            flat = rotation.reshape(-1, 3)
+            translation = translation + (flat @ placement.translation).reshape(count, 3)
+            rotation = (flat @ placement.rotation).reshape(count, 3, 3)
+            rotation = _rotate_about_axis(rotation, axis, joints[:, index])
+        tip = self.model.frames[self._flange_id].placement
+        poses = np.zeros((count, 4, 4))
+        flat = rotation.reshape(-1, 3)
+        poses[:, :3, 3] = translation + (flat @ tip.translation).reshape(count, 3)
+        poses[:, :3, :3] = (flat @ tip.rotation).reshape(count, 3, 3)
+        poses[:, 3, 3] = 1.0
+        return poses
+
+    def check_points_batch(self, joints: np.ndarray) -> np.ndarray:
+        """``(n, 4, 3)`` tool0 origin then the 3 hand keypoints in ``base_link`` per joint row."""
+        poses = self.fk_flange_batch(joints)
+        local = np.vstack((np.zeros((1, 3)), self.keypoints_in_flange))
+        rotated = (poses[:, :3, :3].reshape(-1, 3) @ local.T).reshape(len(poses), 3, len(local))
+        return rotated.transpose(0, 2, 1) + poses[:, None, :3, 3]
 
     def within_limits(self, q, tolerance: float = 0.0) -> bool:
         """True when every joint is inside its URDF position limits (+ ``tolerance`` rad)."""
