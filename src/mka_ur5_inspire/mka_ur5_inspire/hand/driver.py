@@ -1,0 +1,216 @@
+"""``InspireHand``: the hand API over any transport, with readback-verified grasps.
+
+A write ACK only means "received", so ``open()`` and ``close_to()`` poll angles,
+forces and status until every commanded finger is done and report what happened:
+``reached``, ``force_limited``, ``stalled`` or ``timeout``. Values are six integers in
+``HAND_ACTUATORS`` order, 0..1000 (1000 open), -1 = hold (leave that actuator alone).
+Bus failures raise ``TransportError``; bad values raise ``ValueError``.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+from mka_msgs_py.contract import HAND_ACTUATORS
+
+from . import registers as regs
+from .bus import Transport
+from .config import HandConfig
+from .protocol import check_actuator_values, pack_values, unpack_values
+from .registers import ACTUATOR_COUNT, VALUE_HOLD, VALUE_MAX, Register
+
+OUTCOMES = ("reached", "force_limited", "stalled", "timeout")
+FINGER_PENDING = "pending"
+FINGER_HELD = "held"
+
+
+@dataclass(frozen=True)
+class HandStatus:
+    """Decoded STATUS and ERROR bytes, one per actuator."""
+
+    codes: tuple[int, ...]
+    errors: tuple[int, ...]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """STATUS names per actuator (``releasing``, ``grasping``, ``force_reached``...)."""
+        return tuple(regs.status_name(c) for c in self.codes)
+
+    @property
+    def error_names(self) -> dict[str, tuple[str, ...]]:
+        """Actuators with error bits set -> names of the bits."""
+        return {name: regs.error_names(bits) for name, bits in zip(HAND_ACTUATORS, self.errors) if bits}
+
+    @property
+    def ok(self) -> bool:
+        """No error bit set and no actuator in a stall/overcurrent/fault stop."""
+        bad = (regs.STATUS_OVERCURRENT, regs.STATUS_STALL, regs.STATUS_FAULT)
+        return not any(self.errors) and not any(c in bad for c in self.codes)
+
+
+@dataclass(frozen=True)
+class HandResult:
+    """Outcome of ``open()``/``close_to()`` from readback, with the final state."""
+
+    outcome: str
+    """``reached``, ``force_limited``, ``stalled`` or ``timeout``."""
+    angles: tuple[int, ...]
+    forces: tuple[int, ...]
+    status: HandStatus
+    fingers: tuple[str, ...]
+    """Per actuator: ``reached``, ``force_limited``, ``stalled``, ``pending`` (timed out)
+    or ``held`` (commanded -1)."""
+    elapsed_s: float
+
+
+class InspireHand:
+    """One Inspire RH56 hand. Thread-safe through the transport's single bus thread."""
+
+    def __init__(self, transport: Transport, config: HandConfig | None = None,
+                 simulation: object = None, on_close: Iterable[Callable[[], None]] = ()) -> None:
+        self.transport = transport
+        self.config = config or HandConfig()
+        self.simulation = simulation
+        """The in-process virtual hand server for transport ``sim`` (tests, demos), else None."""
+        self._on_close = list(on_close)
+        self._closed = False
+
+    # --- registers ----------------------------------------------------------------------
+    def set_angles(self, values: Sequence[int]) -> None:
+        """Command ANGLE_SET (0..1000, -1 hold); returns after the ACK."""
+        self._write_values(regs.ANGLE_SET, check_actuator_values(values, "angles"))
+
+    def set_speed(self, values: Sequence[int] | int) -> None:
+        """Command SPEED_SET (0..1000 of full speed, -1 hold)."""
+        self._write_values(regs.SPEED_SET, check_actuator_values(_six(values), "speeds"))
+
+    def set_force(self, values: Sequence[int] | int) -> None:
+        """Command FORCE_SET, the per-actuator force threshold (0..1000, -1 hold)."""
+        self._write_values(regs.FORCE_SET, check_actuator_values(_six(values), "forces"))
+
+    def read_angles(self) -> tuple[int, ...]:
+        """ANGLE_ACT: measured angles, 0..1000."""
+        return self._read_values(regs.ANGLE_ACT)
+
+    def read_forces(self) -> tuple[int, ...]:
+        """FORCE_ACT: measured forces in the hand's units."""
+        return self._read_values(regs.FORCE_ACT)
+
+    def read_status(self) -> HandStatus:
+        """STATUS and ERROR bytes."""
+        return HandStatus(self._read_values(regs.STATUS), self._read_values(regs.ERROR))
+
+    def clear_error(self) -> None:
+        """Write CLEAR_ERROR (resets error bits and a latched stall)."""
+        self.transport.write(regs.CLEAR_ERROR, b"\x01")
+
+    # --- motions ------------------------------------------------------------------------
+    def open(self) -> HandResult:
+        """Open fully at ``config.speeds`` with ``config.forces`` as thresholds, verified."""
+        config = self.config
+        start = time.monotonic()
+        self.set_force(config.forces)
+        self.set_speed(config.speeds)
+        goal = (VALUE_MAX,) * ACTUATOR_COUNT
+        self.set_angles(goal)
+        return self._wait(goal, None, start, start + config.open_timeout_s)
+
+    def close_to(self, target: Sequence[int], force_limit: int | Sequence[int],
+                 timeout_s: float) -> HandResult:
+        """Close to ``target`` (a gesture), stopping at ``force_limit`` (per-actuator threshold).
+
+        Fingers first travel at ``approach_speed`` to ``contact_margin`` units short of
+        the target, then finish at ``contact_speed``. Stalled fingers and, on timeout,
+        every unfinished finger are stopped where they are.
+        """
+        target = check_actuator_values(target, "target")
+        limits = check_actuator_values(_six(force_limit), "force_limit", allow_hold=False)
+        if timeout_s <= 0:
+            raise ValueError(f"timeout_s must be > 0, got {timeout_s}")
+        config = self.config
+        start = time.monotonic()
+        deadline = start + timeout_s
+        self.set_force(limits)
+        current = self.read_angles()
+        waypoint = tuple(t if t == VALUE_HOLD or now <= t + config.contact_margin else t + config.contact_margin
+                         for t, now in zip(target, current))
+        if waypoint != target:
+            self.set_speed(config.approach_speed)
+            self.set_angles(waypoint)
+            first = self._wait(waypoint, limits, start, deadline)
+            if first.outcome in ("stalled", "timeout"):
+                return first
+            target = tuple(VALUE_HOLD if done == "force_limited" else t for t, done in zip(target, first.fingers))
+        self.set_speed(config.contact_speed)
+        self.set_angles(target)
+        return self._wait(target, limits, start, deadline)
+
+    def close(self) -> None:
+        """Release the bus, its thread and any simulator (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.transport.close()
+        for closer in self._on_close:
+            closer()
+
+    def __enter__(self) -> "InspireHand":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- internals ----------------------------------------------------------------------
+    def _wait(self, goal: Sequence[int], limits: Sequence[int] | None, start: float,
+              deadline: float) -> HandResult:
+        """Poll until every commanded finger reached, hit its force limit or stalled."""
+        config = self.config
+        fingers = [FINGER_HELD if g == VALUE_HOLD else FINGER_PENDING for g in goal]
+        history: deque[tuple[float, tuple[int, ...], tuple[int, ...]]] = deque()
+        while True:
+            now = time.monotonic()
+            angles, forces, status = self.read_angles(), self.read_forces(), self.read_status()
+            history.append((now, angles, forces))
+            while len(history) > 1 and now - history[1][0] >= config.stall_window_s:
+                history.popleft()
+            then, old_angles, old_forces = history[0]
+            window_full = now - then >= config.stall_window_s
+            for i, state in enumerate(fingers):
+                if state != FINGER_PENDING:
+                    continue
+                if status.codes[i] == regs.STATUS_STALL or status.errors[i] & regs.ERROR_STALL:
+                    fingers[i] = "stalled"
+                elif limits is not None and (forces[i] >= limits[i]
+                                             or status.codes[i] == regs.STATUS_FORCE_REACHED):
+                    fingers[i] = "force_limited"
+                elif abs(angles[i] - goal[i]) <= config.position_tolerance:
+                    fingers[i] = "reached"
+                elif window_full and abs(angles[i] - old_angles[i]) < config.stall_motion \
+                        and abs(forces[i] - old_forces[i]) < config.stall_motion:
+                    fingers[i] = "stalled"
+            if FINGER_PENDING not in fingers or now >= deadline:
+                break
+            time.sleep(min(config.poll_period_s, max(0.0, deadline - now)))
+        stop = [FINGER_PENDING, "stalled"]
+        if any(f in stop for f in fingers):
+            self.set_angles([a if f in stop else VALUE_HOLD for a, f in zip(angles, fingers)])
+        return HandResult(_outcome(fingers), angles, forces, status, tuple(fingers), time.monotonic() - start)
+
+    def _write_values(self, register: Register, values: Sequence[int]) -> None:
+        self.transport.write(register, pack_values(values, register.width, register.signed))
+
+    def _read_values(self, register: Register) -> tuple[int, ...]:
+        return unpack_values(self.transport.read(register), register.width, register.signed)
+
+
+def _six(values: Sequence[int] | int) -> Sequence[int]:
+    return (values,) * ACTUATOR_COUNT if isinstance(values, int) else values
+
+
+def _outcome(fingers: Sequence[str]) -> str:
+    for outcome in ("timeout", "stalled", "force_limited"):
+        if (FINGER_PENDING if outcome == "timeout" else outcome) in fingers:
+            return outcome
+    return "reached"
