@@ -1,0 +1,82 @@
+"""LMSC candidates: pixel features are gathered correctly (defect 1), K-means picks member
+pixels, centroid fallback, pixel-radius merging and validity instead of padding (defect 4)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from mka_perception.model.candidates import (CandidateConfig, flatten_feature_map,
+                                             propose_candidates, sample_features)
+
+
+def coordinate_map(h: int, w: int) -> torch.Tensor:
+    """(3, h, w) features whose vector at (row i, col j) is (i, j, 1): it encodes its pixel."""
+    rows, cols = torch.meshgrid(torch.arange(h).float(), torch.arange(w).float(), indexing="ij")
+    return torch.stack([rows, cols, torch.ones(h, w)])
+
+
+def test_flatten_rows_are_pixel_features_defect_1():
+    fmap = coordinate_map(5, 7)
+    flat = flatten_feature_map(fmap)
+    assert flat.shape == (35, 3)
+    for index, (i, j, one) in enumerate(flat.tolist()):
+        assert (i, j, one) == (index // 7, index % 7, 1.0)
+    scrambled = fmap.reshape(-1, 3)            # the release's view(-1, C)
+    assert not torch.equal(scrambled, flat)
+
+
+def test_sample_features_reads_each_pixel_at_its_own_row_and_column():
+    fmap = coordinate_map(6, 10)               # one cell per pixel: image is 6 rows x 10 cols
+    pixels = np.array([[0, 0], [9, 0], [3, 5], [7, 2]])   # (u, v)
+    features = sample_features(fmap, pixels, (6, 10)).numpy()
+    np.testing.assert_allclose(features[:, 0], pixels[:, 1], atol=1e-5)   # row = v
+    np.testing.assert_allclose(features[:, 1], pixels[:, 0], atol=1e-5)   # col = u
+
+
+def clustered_map(height: int, width: int, blocks: dict) -> torch.Tensor:
+    """Per-pixel features constant inside given column bands (distinct per band)."""
+    fmap = torch.zeros(8, height, width)
+    for value, (c0, c1) in blocks.items():
+        fmap[value, :, c0:c1] = 5.0
+    return fmap
+
+
+def test_kmeans_candidates_are_member_pixels_one_per_feature_cluster():
+    height, width = 40, 64
+    fmap = clustered_map(height, width, {0: (0, 16), 1: (16, 32), 2: (32, 48), 3: (48, 64)})
+    region = np.zeros((1, height, width), bool)
+    region[0, 10:30, 4:60] = True
+    config = CandidateConfig(num_regions=1, clusters_per_region=4, merge_radius_px=2.0)
+    cands = propose_candidates(fmap, region, config)
+    assert cands.valid.all() and not cands.from_centroid.any()
+    u, v = cands.pixels[:, 0].astype(int), cands.pixels[:, 1].astype(int)
+    assert region[0, v, u].all()
+    assert sorted(u // 16) == [0, 1, 2, 3]      # one candidate in each feature band
+
+
+def test_small_region_falls_back_to_centroid_and_missing_regions_are_invalid():
+    fmap = torch.randn(8, 30, 30)
+    regions = np.zeros((2, 30, 30), bool)
+    regions[0, 10:13, 20:23] = True             # 9 pixels < min_region_pixels
+    config = CandidateConfig(num_regions=3, clusters_per_region=4, min_region_pixels=16)
+    cands = propose_candidates(fmap, regions, config)
+    assert cands.pixels.shape == (12, 2) and cands.valid.shape == (12,)
+    assert cands.valid.tolist() == [True] + [False] * 11
+    assert cands.from_centroid[0]
+    np.testing.assert_array_equal(cands.pixels[0], [21, 11])
+
+
+def test_duplicates_are_merged_by_pixel_radius_not_padded():
+    fmap = torch.zeros(4, 20, 20)
+    regions = np.zeros((3, 20, 20), bool)
+    regions[:, 5:8, 5:8] = True                 # three identical tiny regions -> same centroid
+    cands = propose_candidates(fmap, regions, CandidateConfig(merge_radius_px=3.0))
+    assert cands.num_valid == 1
+    valid_pixels = cands.pixels[cands.valid]
+    assert len(np.unique(valid_pixels, axis=0)) == len(valid_pixels)
+
+
+def test_too_many_regions_is_a_clear_error():
+    with pytest.raises(ValueError, match="regions given"):
+        propose_candidates(torch.zeros(4, 8, 8), np.ones((4, 8, 8), bool), CandidateConfig())
