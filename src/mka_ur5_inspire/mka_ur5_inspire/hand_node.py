@@ -1,0 +1,131 @@
+"""hand_node: the Inspire hand alone on ROS.
+
+Subscribes ``command_topic`` (sensor_msgs/JointState: position = ANGLE_SET, optional
+velocity = SPEED_SET and effort = FORCE_SET, 0..1000, -1 hold, names from
+HAND_ACTUATORS), publishes ``state_topic`` (JointState: position = measured angles,
+effort = measured forces) at ``state_rate_hz`` and its state on /diagnostics. Bus
+parameters are the fields of ``HandConfig`` (transport, port, baud, hand_id, ...). A
+failing hand is reported and retried every ``reconnect_period_s``; the node keeps running.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from mka_msgs_py.contract import HAND_ACTUATORS
+from mka_msgs_py.diagnostics import ERROR, OK, WARN
+from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config
+
+from .hand.bus import TransportError
+from .hand.commands import command_from_arrays
+from .hand.factory import HandConfig, InspireHand, open_hand
+
+
+@dataclass
+class HandNodeConfig:
+    """Topics and timing of hand_node."""
+
+    command_topic: str = "~/command"
+    """sensor_msgs/JointState commands."""
+    state_topic: str = "~/state"
+    """sensor_msgs/JointState state output."""
+    state_rate_hz: float = 20.0
+    """Readback and publishing rate, Hz."""
+    reconnect_period_s: float = 2.0
+    """Wait between attempts to open a hand that failed to open, s."""
+    frame_id: str = "hand"
+    """header.frame_id of the state messages."""
+
+
+class HandNode(Node):
+    """Thin adapter: JointState <-> InspireHand calls, errors -> /diagnostics."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("hand_node", **kwargs)
+        self.node_config = declare_config(self, HandNodeConfig)
+        self.hand_config = declare_config(self, HandConfig)
+        self.diagnostics = DiagnosticsReporter(self, hardware_id=f"inspire:{self.hand_config.transport}")
+        self.hand: InspireHand | None = None
+        self._next_connect = 0.0
+        group = MutuallyExclusiveCallbackGroup()
+        self._state_pub = self.create_publisher(JointState, self.node_config.state_topic, 10)
+        self.create_subscription(JointState, self.node_config.command_topic, self._on_command, 10,
+                                 callback_group=group)
+        self.create_timer(1.0 / self.node_config.state_rate_hz, self._on_timer, callback_group=group)
+
+    def _connect(self) -> bool:
+        if self.hand is not None:
+            return True
+        if time.monotonic() < self._next_connect:
+            return False
+        self._next_connect = time.monotonic() + self.node_config.reconnect_period_s
+        try:
+            self.hand = open_hand(self.hand_config)
+        except (TransportError, OSError, RuntimeError) as error:
+            self.diagnostics.report(ERROR, f"cannot open hand: {error}",
+                                    {"transport": self.hand_config.transport})
+            return False
+        return True
+
+    def _on_timer(self) -> None:
+        if not self._connect():
+            return
+        try:
+            angles, forces, status = self.hand.read_angles(), self.hand.read_forces(), self.hand.read_status()
+        except TransportError as error:
+            self.diagnostics.report(ERROR, f"hand readback failed: {error}", {"reason": error.reason})
+            return
+        message = JointState()
+        message.header.stamp = self.get_clock().now().to_msg()
+        message.header.frame_id = self.node_config.frame_id
+        message.name = list(HAND_ACTUATORS)
+        message.position = [float(a) for a in angles]
+        message.effort = [float(f) for f in forces]
+        self._state_pub.publish(message)
+        values = {"status": ",".join(status.names), "angles": list(angles), "forces": list(forces)}
+        if status.ok:
+            self.diagnostics.report(OK, "hand ok", values)
+        else:
+            self.diagnostics.report(WARN, f"hand errors: {status.error_names or status.names}", values)
+
+    def _on_command(self, message: JointState) -> None:
+        try:
+            command = command_from_arrays(message.name, message.position, message.velocity, message.effort)
+        except ValueError as error:
+            self.diagnostics.report(ERROR, f"rejected hand command: {error}")
+            return
+        if not self._connect():
+            self.diagnostics.report(ERROR, "hand command dropped: hand not connected")
+            return
+        try:
+            if command.speeds is not None:
+                self.hand.set_speed(command.speeds)
+            if command.forces is not None:
+                self.hand.set_force(command.forces)
+            self.hand.set_angles(command.angles)
+        except TransportError as error:
+            self.diagnostics.report(ERROR, f"hand command failed: {error}", {"reason": error.reason})
+
+    def destroy_node(self) -> None:
+        if self.hand is not None:
+            self.hand.close()
+            self.hand = None
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = HandNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
