@@ -1,0 +1,143 @@
+"""Planner and trajectory checks: limits at every sample, controller rules, workspace box."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mka_ur5_inspire.arm.limits import ArmLimits, LimitsConfigError, WorkspaceBox
+from mka_ur5_inspire.arm.planner import GraspPlanner, PlannerConfig
+from mka_ur5_inspire.arm.robot_model import Ur5Model
+from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
+from mka_ur5_inspire.arm.trajectory_checks import (TrajectoryRejected, check_controller_rules,
+                                                   check_joint_limits)
+
+HOME = np.array(HOME_POSITIONS)
+
+
+@pytest.fixture(scope="module")
+def model() -> Ur5Model:
+    return Ur5Model()
+
+
+@pytest.fixture(scope="module")
+def planner(model) -> GraspPlanner:
+    return GraspPlanner(model)
+
+
+def targets(model, shift=(0.1, -0.2, -0.1), retreat=0.08):
+    grasp = model.fk_flange(HOME)
+    grasp[:3, 3] += shift
+    pregrasp = grasp.copy()
+    pregrasp[2, 3] += retreat
+    return pregrasp, grasp
+
+
+def test_plan_reaches_targets_and_respects_every_limit(model, planner):
+    pregrasp, grasp = targets(model)
+    plan = planner.plan_grasp(HOME, pregrasp, grasp)
+    limits = planner.limits
+    start = HOME
+    for segment, target in zip(plan.segments, (pregrasp, grasp, None)):
+        np.testing.assert_allclose(segment.start_positions, start)
+        assert segment.times[0] > 0.0 and np.all(np.diff(segment.times) > 0.0)
+        assert np.all(segment.velocities[-1] == 0.0)
+        assert np.all(np.abs(segment.velocities) <= limits.scaled_velocity() * (1 + 1e-6))
+        assert np.all(np.abs(segment.accelerations) <= limits.scaled_acceleration() * (1 + 1e-6))
+        assert np.all(segment.positions >= limits.lower) and np.all(segment.positions <= limits.upper)
+        period = np.diff(segment.times)
+        assert np.allclose(period[:-1], 1.0 / 125.0)
+        if target is not None:
+            np.testing.assert_allclose(model.fk_flange(segment.final_positions), target, atol=1e-6)
+        start = segment.final_positions
+    lifted = model.fk_flange(plan.lift.final_positions)
+    np.testing.assert_allclose(lifted[:3, 3], grasp[:3, 3] + (0.0, 0.0, 0.1), atol=1e-6)
+    combined = plan.combined()
+    assert combined.duration == pytest.approx(sum(s.duration for s in plan.segments))
+    check_joint_limits(combined, limits)
+
+
+def test_ur5e_rate_samples_at_500_hz(model):
+    planner = GraspPlanner(model, config=PlannerConfig(control_rate_hz=500.0))
+    segment = planner.segment(HOME, HOME + 0.2)
+    assert np.allclose(np.diff(segment.times)[:-1], 1.0 / 500.0)
+
+
+def test_speed_scale_slows_the_motion(model):
+    goal = HOME + np.array([0.5, 0.0, 0.0, 0.0, 0.0, 0.5])
+    fast = GraspPlanner(model, ArmLimits(speed_scale=1.0)).segment(HOME, goal)
+    slow = GraspPlanner(model, ArmLimits(speed_scale=0.25)).segment(HOME, goal)
+    assert slow.duration > 2.0 * fast.duration
+
+
+def test_target_outside_the_workspace_box_is_rejected(model, planner):
+    pregrasp, grasp = targets(model, shift=(0.0, 0.0, -0.3))  # fingertips below the table
+    with pytest.raises(TrajectoryRejected) as caught:
+        planner.plan_grasp(HOME, pregrasp, grasp)
+    assert caught.value.rule == "workspace"
+
+
+def test_path_leaving_the_box_is_rejected_even_if_ends_are_inside(model):
+    box = WorkspaceBox(min_xyz=(-0.95, -0.95, 0.0), max_xyz=(0.52, 0.95, 1.1))
+    planner = GraspPlanner(model, workspace=box)
+    start, goal = HOME.copy(), HOME.copy()
+    start[0], goal[0] = -0.6, 0.6  # the fingertips' arc bulges past x = 0.52 m mid-way
+    for ends in (start, goal):
+        assert not box.outside(model.check_points_batch(ends[None])).any()
+    with pytest.raises(TrajectoryRejected, match="workspace"):
+        planner.segment(start, goal)
+
+
+def test_motion_that_sweeps_past_a_joint_limit_is_rejected(model):
+    limits = ArmLimits(position_lower=(-1.0, -3.0, -3.0, -3.0, -3.0, -3.0),
+                       position_upper=(1.0, 0.0, 3.0, 3.0, 3.0, 3.0))
+    planner = GraspPlanner(model, limits)
+    with pytest.raises(TrajectoryRejected) as caught:
+        planner.segment(HOME, HOME + np.array([1.5, 0, 0, 0, 0, 0]))
+    assert caught.value.rule == "position"
+
+
+def test_controller_rules(planner):
+    segment = planner.segment(HOME, HOME + 0.1)
+    names = segment.joint_names
+    check_controller_rules(segment, names, HOME)
+    shuffled = dataclasses.replace(segment, joint_names=names[::-1],
+                                   positions=segment.positions[:, ::-1],
+                                   velocities=segment.velocities[:, ::-1],
+                                   accelerations=segment.accelerations[:, ::-1],
+                                   start_positions=segment.start_positions[::-1])
+    np.testing.assert_allclose(check_controller_rules(shuffled, names, HOME).positions,
+                               segment.positions)
+    cases = {
+        "joint_names": dataclasses.replace(segment, joint_names=names[:5] + ("bogus",)),
+        "first_point_time": dataclasses.replace(segment, times=segment.times - segment.times[0]),
+        "increasing_times": dataclasses.replace(segment, times=segment.times[::-1].copy()),
+    }
+    moving_end = segment.velocities.copy()
+    moving_end[-1, 2] = 0.3
+    cases["final_velocity"] = dataclasses.replace(segment, velocities=moving_end)
+    for rule, bad in cases.items():
+        with pytest.raises(TrajectoryRejected) as caught:
+            check_controller_rules(bad, names, HOME)
+        assert caught.value.rule == rule
+    with pytest.raises(TrajectoryRejected) as caught:
+        check_controller_rules(segment, names, HOME + 0.3)
+    assert caught.value.rule == "start_state"
+
+
+def test_velocity_violation_is_found(planner):
+    segment = planner.segment(HOME, HOME + np.array([0.5, 0.0, 0.0, 0.0, 0.0, 0.5]))
+    fast = segment.velocities.copy()
+    fast[len(fast) // 2, 0] = 10.0
+    with pytest.raises(TrajectoryRejected, match="velocity"):
+        check_joint_limits(dataclasses.replace(segment, velocities=fast), planner.limits)
+
+
+def test_inconsistent_limits_are_config_errors():
+    with pytest.raises(LimitsConfigError):
+        ArmLimits(speed_scale=0.0)
+    with pytest.raises(LimitsConfigError):
+        ArmLimits(max_velocity=(1.0,) * 5)
+    with pytest.raises(LimitsConfigError):
+        WorkspaceBox(min_xyz=(0, 0, 1), max_xyz=(1, 1, 0))
