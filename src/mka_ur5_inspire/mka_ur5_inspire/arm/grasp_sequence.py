@@ -1,0 +1,198 @@
+"""The grasp sequence: hand open -> pre-shape -> approach -> descend -> close -> lift (hold).
+
+Pure core (no rclpy): drives an :class:`~mka_ur5_inspire.arm.backend.ArmBackend` and an
+optional hand through a :class:`~mka_ur5_inspire.arm.planner.GraspPlan`. Before every arm
+segment it refuses to move unless the measured joint state is fresh and the segment
+starts within tolerance of it (the controller rules of
+:mod:`~mka_ur5_inspire.arm.trajectory_checks`); after every segment it checks the goal was
+reached. :meth:`GraspSequence.stop` (any thread) halts the arm at once. Every phase change
+is reported through ``on_phase``.
+"""
+from __future__ import annotations
+
+import enum
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable, Mapping, Protocol, Sequence
+
+import numpy as np
+
+from .backend import ArmBackend, BackendError
+from .planner import GraspPlan
+from .trajectory import SampledTrajectory
+from .trajectory_checks import ControllerTolerances, TrajectoryRejected, check_controller_rules
+
+
+class Phase(str, enum.Enum):
+    """Where the sequence is; the terminal phases are DONE, STOPPED and FAILED."""
+
+    IDLE = "idle"
+    OPENING = "opening_hand"
+    PRESHAPING = "preshaping_hand"
+    APPROACHING = "approaching_pregrasp"
+    DESCENDING = "descending_to_grasp"
+    CLOSING = "closing_hand"
+    LIFTING = "lifting"
+    DONE = "done_holding"
+    STOPPED = "stopped"
+    FAILED = "failed"
+
+
+class HandPort(Protocol):
+    """What the sequence needs from a hand (``mka_ur5_inspire.hand.InspireHand``)."""
+
+    def open(self): ...
+
+    def close_to(self, target: Sequence[int], force_limit: int, timeout_s: float): ...
+
+
+class SequenceError(RuntimeError):
+    """The sequence refused or aborted a step; the message names the reason."""
+
+
+@dataclass(frozen=True)
+class SequenceConfig:
+    """Execution safety and hand settings.
+
+    ``state_timeout_s``: the measured joint state must be younger than this (s).
+    ``start_tolerance``: per-joint |measured - segment start| allowed (rad).
+    ``goal_tolerance``: per-joint |measured - segment end| required after a segment (rad).
+    ``motion_margin_s``: extra time beyond a segment's duration before it counts as stuck.
+    ``poll_period_s``: how often the arm state is polled while moving.
+    ``force_limit``: hand force threshold while closing (0..1000 hand units).
+    ``preshape_timeout_s`` / ``close_timeout_s``: hand motion time limits (s).
+    ``close_outcomes``: hand outcomes that count as a grasp (``reached``, ``force_limited``).
+    """
+
+    state_timeout_s: float = 0.5
+    start_tolerance: float = 0.05
+    goal_tolerance: float = 0.02
+    motion_margin_s: float = 2.0
+    poll_period_s: float = 0.01
+    force_limit: int = 500
+    preshape_timeout_s: float = 3.0
+    close_timeout_s: float = 4.0
+    close_outcomes: tuple[str, ...] = ("reached", "force_limited")
+
+
+PhaseCallback = Callable[[Phase, str, Mapping[str, object]], None]
+
+
+class GraspSequence:
+    """Runs one grasp at a time; :meth:`run` blocks, :meth:`stop` may come from any thread."""
+
+    def __init__(self, backend: ArmBackend, hand: HandPort | None,
+                 joint_names: Sequence[str], config: SequenceConfig = SequenceConfig(),
+                 on_phase: PhaseCallback | None = None,
+                 clock: Callable[[], float] = time.monotonic):
+        self.backend, self.hand, self.config = backend, hand, config
+        self.joint_names = tuple(joint_names)
+        self._on_phase = on_phase or (lambda phase, message, values: None)
+        self._clock = clock
+        self._stop = threading.Event()
+        self._running = threading.Lock()
+        self.phase = Phase.IDLE
+
+    @property
+    def busy(self) -> bool:
+        return self._running.locked()
+
+    def stop(self) -> None:
+        """Halt the arm now and end the running sequence as STOPPED."""
+        self._stop.set()
+        self.backend.stop()
+
+    def _enter(self, phase: Phase, message: str, **values: object) -> None:
+        self.phase = phase
+        self._on_phase(phase, message, values)
+
+    def run(self, plan: GraspPlan, preshape: Sequence[int] | None,
+            close_gesture: Sequence[int] | None) -> Phase:
+        """Execute ``plan`` with the hand gestures (6 values, 0..1000; None skips that hand
+        step). Returns the terminal phase; never raises for run-time faults."""
+        if not self._running.acquire(blocking=False):
+            raise SequenceError("a grasp sequence is already running")
+        self._stop.clear()
+        try:
+            self._sequence(plan, preshape, close_gesture)
+            self._enter(Phase.DONE, "grasp done, holding")
+        except _Stopped:
+            self.backend.stop()
+            self._enter(Phase.STOPPED, "stopped on request")
+        except (SequenceError, TrajectoryRejected, BackendError) as error:
+            self.backend.stop()
+            self._enter(Phase.FAILED, str(error), failed_in=self.phase.value)
+        finally:
+            self._running.release()
+        return self.phase
+
+    def _sequence(self, plan: GraspPlan, preshape, close_gesture) -> None:
+        if self.hand is not None:
+            self._enter(Phase.OPENING, "opening the hand")
+            self._hand_step(lambda: self.hand.open(), ("reached",))
+            if preshape is not None:
+                self._enter(Phase.PRESHAPING, "pre-shaping the hand", gesture=list(preshape))
+                self._hand_step(lambda: self.hand.close_to(preshape, self.config.force_limit,
+                                                           self.config.preshape_timeout_s),
+                                ("reached",))
+        self._enter(Phase.APPROACHING, "moving to the pre-grasp pose",
+                    duration_s=round(plan.approach.duration, 3))
+        self._move(plan.approach)
+        self._enter(Phase.DESCENDING, "moving to the grasp pose",
+                    duration_s=round(plan.grasp.duration, 3))
+        self._move(plan.grasp)
+        if self.hand is not None and close_gesture is not None:
+            self._enter(Phase.CLOSING, "closing the hand", gesture=list(close_gesture))
+            self._hand_step(lambda: self.hand.close_to(close_gesture, self.config.force_limit,
+                                                       self.config.close_timeout_s),
+                            self.config.close_outcomes)
+        self._enter(Phase.LIFTING, "lifting, hand holding", duration_s=round(plan.lift.duration, 3))
+        self._move(plan.lift)
+
+    def _check_stop(self) -> None:
+        if self._stop.is_set():
+            raise _Stopped()
+
+    def _hand_step(self, action: Callable[[], object], accepted: Sequence[str]) -> None:
+        self._check_stop()
+        result = action()
+        self._check_stop()
+        outcome = getattr(result, "outcome", None)
+        if outcome not in accepted:
+            raise SequenceError(f"hand {self.phase.value} ended {outcome!r}, "
+                                f"expected one of {list(accepted)}")
+
+    def _fresh_state(self):
+        state = self.backend.state()
+        age = self._clock() - state.stamp_s
+        if age > self.config.state_timeout_s:
+            raise SequenceError(f"joint states are stale ({age:.3f} s old, timeout "
+                                f"{self.config.state_timeout_s} s): refusing to move")
+        return state
+
+    def _move(self, segment: SampledTrajectory) -> None:
+        self._check_stop()
+        state = self._fresh_state()
+        tolerances = ControllerTolerances(start_tolerance=self.config.start_tolerance)
+        check_controller_rules(segment, self.joint_names, state.positions, tolerances)
+        started = self._clock()
+        self.backend.execute(segment)
+        deadline = started + segment.duration + self.config.motion_margin_s
+        while True:
+            self._check_stop()
+            state = self._fresh_state()
+            if not state.active and self._clock() >= started + segment.duration:
+                break
+            if self._clock() > deadline:
+                raise SequenceError(f"{self.phase.value} did not finish within "
+                                    f"{segment.duration + self.config.motion_margin_s:.2f} s")
+            time.sleep(self.config.poll_period_s)
+        error = np.abs(state.positions - segment.final_positions)
+        if error.max() > self.config.goal_tolerance:
+            raise SequenceError(f"{self.phase.value} ended {error.max():.4f} rad from its goal "
+                                f"(tolerance {self.config.goal_tolerance} rad)")
+
+
+class _Stopped(Exception):
+    """Internal: the stop flag was seen."""
