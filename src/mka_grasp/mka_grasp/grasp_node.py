@@ -1,0 +1,175 @@
+"""grasp_node: object keypoints + task -> flange targets and hand gestures (KGT).
+
+Thin adapter over :class:`mka_grasp.planner.GraspPlanner`; see ``docs/grasp.md`` for
+topics and parameters (``config/grasp.yaml``).
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from typing import Optional
+
+import rclpy
+from geometry_msgs.msg import PoseArray, PoseStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from mka_msgs_py import contract
+from mka_msgs_py.diagnostics import ERROR, OK, WARN
+from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, declare_config
+from mka_msgs_py.poses import make_pose_stamped, pose_array_to_keypoints
+from mka_msgs_py.tasks import Task
+
+from .calibration_check import TriangleLimits
+from .errors import GestureError, KeypointError
+from .fit import FitConfig
+from .grasp_messages import hand_joint_state, triangle_markers
+from .keypoint_frames import check_fresh
+from .planner import GraspPlan, GraspPlanner
+from .wrist_target import ApproachConfig
+
+
+@dataclass
+class GraspNodeConfig:
+    """grasp_node's topics, files and timing (the KGT settings are the ``fit.``,
+    ``approach.`` and ``hand_triangle.`` parameter groups).
+
+    ``calibration_file`` / ``gestures_file``: YAML paths, or names in the config folder.
+    ``base_frame`` / ``camera_frame``: frame ids of the calibration's base and camera
+    frames; empty = as named in the calibration file. Outputs are in ``base_frame``.
+    ``keypoint_timeout_s``: keypoints whose stamp differs from the node clock by more
+    than this (s) are rejected as stale.
+    ``marker_line_width_m``: line width (m) of the triangle markers.
+    """
+
+    calibration_file: str = "cell_calibration.yaml"
+    gestures_file: str = "gestures.yaml"
+    keypoints_topic: str = contract.KEYPOINTS_TOPIC
+    task_topic: str = contract.TASK_TOPIC
+    wrist_pose_topic: str = contract.WRIST_POSE_TOPIC
+    pregrasp_pose_topic: str = contract.PREGRASP_POSE_TOPIC
+    lift_pose_topic: str = "/mka/grasp/lift_pose"
+    hand_command_topic: str = contract.HAND_COMMAND_TOPIC
+    hand_preshape_topic: str = "/mka/grasp/hand_preshape"
+    markers_topic: str = "/mka/grasp/markers"
+    diagnostics_topic: str = contract.DIAGNOSTICS_TOPIC
+    base_frame: str = ""
+    camera_frame: str = ""
+    keypoint_timeout_s: float = 1.0
+    marker_line_width_m: float = 0.005
+
+
+class GraspNode(Node):
+    """Plans a grasp for every keypoint message once a task is known."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("grasp_node", **kwargs)
+        self.config = declare_config(self, GraspNodeConfig)
+        self.planner = GraspPlanner.from_files(
+            self.config.calibration_file, self.config.gestures_file,
+            fit=declare_config(self, FitConfig, prefix="fit."),
+            approach=declare_config(self, ApproachConfig, prefix="approach."),
+            base_frame=self.config.base_frame, camera_frame=self.config.camera_frame,
+            limits=declare_config(self, TriangleLimits, prefix="hand_triangle."))
+        self.task: Optional[Task] = None
+        self.plans = self.rejected = 0
+        self.diagnostics = DiagnosticsReporter(self, self.config.diagnostics_topic)
+        publish = self.create_publisher
+        self._wrist = publish(PoseStamped, self.config.wrist_pose_topic, 10)
+        self._pregrasp = publish(PoseStamped, self.config.pregrasp_pose_topic, 10)
+        self._lift = publish(PoseStamped, self.config.lift_pose_topic, 10)
+        self._closed = publish(JointState, self.config.hand_command_topic, 10)
+        self._preshape = publish(JointState, self.config.hand_preshape_topic, 10)
+        self._markers = publish(MarkerArray, self.config.markers_topic, 10)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.create_subscription(String, self.config.task_topic, self._on_task, latched)
+        self.create_subscription(PoseArray, self.config.keypoints_topic, self._on_keypoints, 10)
+        self.diagnostics.report(WARN, "waiting for a task", self._counts())
+
+    def _counts(self) -> dict:
+        return {"task": self.task.name if self.task else "", "plans": self.plans,
+                "rejected": self.rejected}
+
+    def _on_task(self, msg: String) -> None:
+        try:
+            task = self.planner.gestures.parse(msg.data)
+            gesture = self.planner.gestures.for_task(task)
+        except GestureError as error:
+            self.task = None
+            self.diagnostics.report(ERROR, f"task rejected: {error}",
+                                    {**self._counts(), "reason": "unknown_task"})
+            return
+        self.task = task
+        self.diagnostics.report(OK, f"task {task.name}: grasp type {gesture.grasp_type} "
+                                    f"({gesture.name}), functional finger {gesture.finger}",
+                                self._counts())
+
+    def _on_keypoints(self, msg: PoseArray) -> None:
+        if self.task is None:
+            self._reject("no task received yet", "no_task", WARN)
+            return
+        try:
+            age = age_s(self, msg.header.stamp)
+            check_fresh(age, self.config.keypoint_timeout_s)
+            plan = self.planner.plan(pose_array_to_keypoints(msg), msg.header.frame_id,
+                                     self.task)
+        except ValueError as error:
+            reason = getattr(error, "reason", "invalid_keypoints")
+            self._reject(str(error), reason, WARN if reason == KeypointError.STALE else ERROR)
+            return
+        except Exception as error:  # a node never crashes on a message
+            self._reject(f"{type(error).__name__}: {error}", "internal_error", ERROR)
+            return
+        self._publish(plan, msg.header.stamp)
+        self.plans += 1
+        self.diagnostics.report(OK, f"planned {plan.task}", {
+            **self._counts(), "grasp_type": plan.gesture.grasp_type,
+            "finger": plan.gesture.finger, "rms_residual_m": plan.rms_residual,
+            "max_point_residual_m": float(plan.residuals.max()),
+            "keypoints_frame": msg.header.frame_id, "keypoints_age_s": age})
+
+    def _reject(self, message: str, reason: str, level: int) -> None:
+        self.rejected += 1
+        self.diagnostics.report(level, f"keypoints rejected: {message}",
+                                {**self._counts(), "reason": reason})
+
+    def _publish(self, plan: GraspPlan, stamp) -> None:
+        frame = plan.frame_id
+        self._preshape.publish(hand_joint_state(plan.gesture.preshape, stamp))
+        self._closed.publish(hand_joint_state(plan.gesture.closed, stamp))
+        self._pregrasp.publish(make_pose_stamped(plan.pregrasp, frame, stamp))
+        if plan.lift is not None:
+            self._lift.publish(make_pose_stamped(plan.lift, frame, stamp))
+        self._markers.publish(triangle_markers(plan.object_points, plan.adjusted_points, frame,
+                                               stamp, self.config.marker_line_width_m))
+        self._wrist.publish(make_pose_stamped(plan.wrist, frame, stamp))
+
+
+def main(args: Optional[list[str]] = None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = GraspNode()
+    except (ValueError, FileNotFoundError) as error:
+        rclpy.logging.get_logger("grasp_node").fatal(f"cannot start: {error}")
+        rclpy.try_shutdown()
+        return 1
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:
+        if rclpy.ok():
+            raise  # a real failure; otherwise the wait set lost a race with a SIGTERM shutdown
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,240 @@
+"""grasp_node through real rclpy: the installed executable with config/grasp.yaml."""
+from __future__ import annotations
+
+import threading
+import time
+from collections import defaultdict
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from mka_grasp.gestures import load_gestures
+from mka_grasp.planner import GraspPlanner
+from mka_msgs_py.calibration import load_calibration
+from mka_msgs_py.contract import HAND_ACTUATORS
+from mka_msgs_py.diagnostics import ERROR, OK, WARN, status_level, status_values
+from mka_msgs_py.poses import invert, keypoints_to_pose_array, pose_to_matrix, transform_points
+from ros_harness import REPO, ros_harness, run_node, wait_for
+
+pytestmark = pytest.mark.ros
+
+OUTPUTS = {
+    "/mka/grasp/wrist_pose": PoseStamped,
+    "/mka/grasp/pregrasp_pose": PoseStamped,
+    "/mka/grasp/lift_pose": PoseStamped,
+    "/mka/grasp/hand_command": JointState,
+    "/mka/grasp/hand_preshape": JointState,
+    "/mka/grasp/markers": MarkerArray,
+}
+
+
+def _header(msg):
+    return msg.markers[0].header if isinstance(msg, MarkerArray) else msg.header
+
+
+class Cell:
+    """A test node that feeds grasp_node and records everything it publishes."""
+
+    def __init__(self, harness) -> None:
+        self.node = harness.node("grasp_node_tester")
+        self.lock = threading.Lock()
+        self.received = defaultdict(list)
+        self.diagnostics = []
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.task = self.node.create_publisher(String, "/mka/task", latched)
+        self.keypoints = self.node.create_publisher(PoseArray, "/mka/keypoints", 10)
+        for topic, kind in OUTPUTS.items():
+            self.node.create_subscription(kind, topic, self._keeper(topic), 10)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
+
+    def _keeper(self, topic):
+        def keep(msg):
+            with self.lock:
+                self.received[topic].append(msg)
+        return keep
+
+    def _on_diagnostics(self, msg):
+        with self.lock:
+            self.diagnostics.extend(s for s in msg.status if "grasp_node" in s.name)
+
+    def stamped(self, topic, stamp):
+        with self.lock:
+            return [m for m in self.received[topic] if _header(m).stamp == stamp]
+
+    def diagnostic_after(self, count, predicate, timeout=10.0):
+        found = []
+
+        def seen():
+            with self.lock:
+                found[:] = [s for s in self.diagnostics[count:] if predicate(s)]
+            return bool(found)
+
+        assert wait_for(seen, timeout), f"no matching diagnostic; got {self.messages(count)}"
+        return found[0]
+
+    def messages(self, start=0):
+        with self.lock:
+            return [s.message for s in self.diagnostics[start:]]
+
+    def now(self, offset_s=0.0):
+        return (self.node.get_clock().now() + Duration(seconds=offset_s)).to_msg()
+
+    def set_task(self, text):
+        count = len(self.diagnostics)
+        self.task.publish(String(data=text))
+        return self.diagnostic_after(count, lambda s: "task" in s.message)
+
+    def send(self, msg):
+        count = len(self.diagnostics)
+        self.keypoints.publish(msg)
+        return self.diagnostic_after(count, lambda s: "planned" in s.message
+                                     or "rejected" in s.message)
+
+
+@pytest.fixture(scope="module")
+def cell():
+    args = ["--ros-args", "--params-file", str(REPO / "config" / "grasp.yaml")]
+    with ros_harness() as harness, run_node("mka_grasp", "grasp_node", args) as process:
+        tester = Cell(harness)
+        assert wait_for(lambda: tester.keypoints.get_subscription_count() > 0
+                        and all(tester.node.count_publishers(t) > 0 for t in OUTPUTS), 20.0), \
+            "grasp_node did not come up"
+        yield tester
+        assert process.poll() is None, "grasp_node exited"
+
+
+@pytest.fixture(scope="module")
+def planner():
+    return GraspPlanner.from_files("cell_calibration.yaml", "gestures.yaml")
+
+
+def _flange(x=0.45, y=-0.05, z=0.25):
+    pose = np.eye(4)
+    pose[:3, :3] = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
+    pose[:3, 3] = [x, y, z]
+    return pose
+
+
+def _keypoints_in_camera(planner, finger, flange):
+    in_base = transform_points(flange, planner.hand_points(finger))
+    return transform_points(invert(load_calibration().base_from_camera), in_base)
+
+
+def _wait_outputs(cell, stamp, topics=OUTPUTS):
+    assert wait_for(lambda: all(cell.stamped(t, stamp) for t in topics), 10.0), \
+        {t: len(cell.stamped(t, stamp)) for t in topics}
+    return {t: cell.stamped(t, stamp)[-1] for t in topics}
+
+
+def test_camera_keypoints_and_task_give_consistent_outputs(cell, planner):
+    status = cell.set_task("Press Drill")
+    assert status_level(status) == OK and "press_drill" in status.message
+    flange = _flange()
+    stamp = cell.now()
+    points = _keypoints_in_camera(planner, "index", flange)
+    status = cell.send(keypoints_to_pose_array(points, "camera_color_optical_frame", stamp))
+    assert status_level(status) == OK, status.message
+    values = status_values(status)
+    assert float(values["rms_residual_m"]) < 1e-6 and values["finger"] == "index"
+    out = _wait_outputs(cell, stamp)
+    wrist, pregrasp, lift = (out[f"/mka/grasp/{n}_pose"] for n in ("wrist", "pregrasp", "lift"))
+    for pose in (wrist, pregrasp, lift):
+        assert pose.header.frame_id == "base_link" and pose.header.stamp == stamp
+    np.testing.assert_allclose(pose_to_matrix(wrist.pose), flange, atol=1e-6)
+    plan = planner.plan(points, "camera_color_optical_frame", "press_drill")
+    np.testing.assert_allclose(pose_to_matrix(pregrasp.pose), plan.pregrasp, atol=1e-9)
+    np.testing.assert_allclose(pose_to_matrix(lift.pose), plan.lift, atol=1e-9)
+    gesture = load_gestures().for_task("press_drill")
+    for topic, shape in (("hand_command", gesture.closed), ("hand_preshape", gesture.preshape)):
+        joint_state = out[f"/mka/grasp/{topic}"]
+        assert list(joint_state.name) == list(HAND_ACTUATORS)
+        assert list(joint_state.position) == [float(v) for v in shape]
+    markers = out["/mka/grasp/markers"].markers
+    assert [m.id for m in markers] == [0, 1]
+    assert all(m.header.frame_id == "base_link" and len(m.points) == 4 for m in markers)
+
+
+def test_base_frame_keypoints_for_a_thumb_task(cell, planner):
+    cell.set_task("click flashlight")
+    flange = _flange(0.5, 0.1, 0.3)
+    stamp = cell.now()
+    points = transform_points(flange, planner.hand_points("thumb"))
+    status = cell.send(keypoints_to_pose_array(points, "base_link", stamp))
+    assert status_level(status) == OK and status_values(status)["finger"] == "thumb"
+    wrist = _wait_outputs(cell, stamp, ["/mka/grasp/wrist_pose"])["/mka/grasp/wrist_pose"]
+    np.testing.assert_allclose(pose_to_matrix(wrist.pose), flange, atol=1e-6)
+
+
+def _pose_array(points, frame_id, stamp):
+    msg = PoseArray()
+    msg.header.frame_id, msg.header.stamp = frame_id, stamp
+    for x, y, z in points:
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = float(x), float(y), float(z)
+        pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def _bad_inputs(planner):
+    good = transform_points(_flange(), planner.hand_points("index"))
+    nan = good.copy()
+    nan[1, 2] = np.nan
+    collinear = np.array([[0.4, 0.0, 0.2], [0.5, 0.0, 0.2], [0.6, 0.0, 0.2]])
+    far = good.copy()
+    far[0] += [0.0, 0.0, 0.1]
+    return [
+        ("stale", WARN, lambda now: _pose_array(good, "base_link", now(-10.0))),
+        ("future", WARN, lambda now: _pose_array(good, "base_link", now(+10.0))),
+        ("unknown_frame", ERROR, lambda now: _pose_array(good, "world", now())),
+        ("invalid_keypoints", ERROR, lambda now: _pose_array(nan, "base_link", now())),
+        ("invalid_keypoints", ERROR, lambda now: _pose_array(good[:2], "base_link", now())),
+        ("collinear", ERROR, lambda now: _pose_array(collinear, "base_link", now())),
+        ("residual_too_large", ERROR, lambda now: _pose_array(far, "base_link", now())),
+    ]
+
+
+@pytest.mark.parametrize("case", range(7))
+def test_bad_keypoints_give_a_diagnostic_and_no_output(cell, planner, case):
+    reason, level, build = _bad_inputs(planner)[case]
+    cell.set_task("press drill")
+    msg = build(cell.now)
+    status = cell.send(msg)
+    assert status_level(status) == level, status.message
+    expected = "stale" if reason == "future" else reason
+    assert status_values(status)["reason"] == expected and "rejected" in status.message
+    time.sleep(0.3)
+    assert not any(cell.stamped(t, msg.header.stamp) for t in OUTPUTS)
+
+
+def test_unknown_task_clears_the_task_and_the_node_keeps_working(cell, planner):
+    status = cell.set_task("press hammer")
+    assert status_level(status) == ERROR and "hold_hammer" in status.message
+    stamp = cell.now()
+    points = transform_points(_flange(), planner.hand_points("index"))
+    status = cell.send(keypoints_to_pose_array(points, "base_link", stamp))
+    assert status_values(status)["reason"] == "no_task" and status_level(status) == WARN
+    time.sleep(0.3)
+    assert not cell.stamped("/mka/grasp/wrist_pose", stamp)
+    cell.set_task("hold drill")
+    stamp = cell.now()
+    status = cell.send(keypoints_to_pose_array(points, "base_link", stamp))
+    assert status_level(status) == OK
+    _wait_outputs(cell, stamp)
+
+
+def test_bad_config_stops_the_node_with_a_clear_message():
+    args = ["--ros-args", "--params-file", str(REPO / "config" / "grasp.yaml"),
+            "-p", "calibration_file:=/nonexistent/cell_calibration.yaml"]
+    with run_node("mka_grasp", "grasp_node", args) as process:
+        output, _ = process.communicate(timeout=20)
+    assert process.returncode == 1
+    assert "cannot start" in output and "/nonexistent/cell_calibration.yaml" in output
