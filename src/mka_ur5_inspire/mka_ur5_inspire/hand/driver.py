@@ -142,10 +142,13 @@ class InspireHand:
             first = self._wait(waypoint, limits, start, deadline)
             if first.outcome in ("stalled", "timeout"):
                 return first
-            target = tuple(VALUE_HOLD if done == "force_limited" else t for t, done in zip(target, first.fingers))
+            settled = tuple("force_limited" if done == "force_limited" else None for done in first.fingers)
+            target = tuple(VALUE_HOLD if done else t for t, done in zip(target, settled))
+        else:
+            settled = (None,) * ACTUATOR_COUNT
         self.set_speed(config.contact_speed)
         self.set_angles(target)
-        return self._wait(target, limits, start, deadline)
+        return self._wait(target, limits, start, deadline, settled)
 
     def close(self) -> None:
         """Release the bus, its thread and any simulator (idempotent)."""
@@ -163,11 +166,13 @@ class InspireHand:
         self.close()
 
     # --- internals ----------------------------------------------------------------------
-    def _wait(self, goal: Sequence[int], limits: Sequence[int] | None, start: float,
-              deadline: float) -> HandResult:
-        """Poll until every commanded finger reached, hit its force limit or stalled."""
+    def _wait(self, goal: Sequence[int], limits: Sequence[int] | None, start: float, deadline: float,
+              settled: Sequence[str | None] = (None,) * ACTUATOR_COUNT) -> HandResult:
+        """Poll until every commanded finger reached, hit its force limit or stalled;
+        ``settled`` carries the outcome of fingers finished in an earlier phase."""
         config = self.config
-        fingers = [FINGER_HELD if g == VALUE_HOLD else FINGER_PENDING for g in goal]
+        fingers = [done or (FINGER_HELD if g == VALUE_HOLD else FINGER_PENDING)
+                   for g, done in zip(goal, settled)]
         history: deque[tuple[float, tuple[int, ...], tuple[int, ...]]] = deque()
         while True:
             now = time.monotonic()

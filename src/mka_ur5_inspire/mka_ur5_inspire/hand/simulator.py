@@ -5,10 +5,10 @@ small steps, so no thread is needed. The wire servers (``sim_serial``, ``sim_mod
 put this bank behind the real byte protocol and Modbus TCP.
 
 Per finger: it moves towards ANGLE_SET at ``max_rate * SPEED_SET / 1000`` units/s.
-Closing (decreasing angle) past ``object_positions[i]`` it stops at the object and
-presses on: force rises by ``contact_stiffness`` per unit of travel the motor still
-tries to make, until FORCE_SET is reached (STATUS force_reached) or the target is
-(position_reached). Closing past ``jam_positions[i]`` it is blocked without force and,
+Closing (decreasing angle) towards a target past ``object_positions[i]`` it stops at
+the object and presses on: force rises by ``contact_stiffness`` per unit of travel the
+motor still makes, until FORCE_SET is reached (STATUS force_reached); the force
+overshoot is one step of that rise, so it grows with speed. Closing past ``jam_positions[i]`` it is blocked without force and,
 after ``stall_after_s``, reports STATUS stall and sets the ERROR stall bit, which only
 CLEAR_ERROR resets. Opening always releases the contact.
 """
@@ -299,9 +299,8 @@ class VirtualHand:
             if force >= finger.force_limit:
                 finger.status = regs.STATUS_FORCE_REACHED
                 return
-            finger.pressed = min(finger.pressed + travel, contact - finger.target)
-            finger.status = (regs.STATUS_POSITION_REACHED if finger.pressed >= contact - finger.target
-                             else regs.STATUS_GRASPING)
+            finger.pressed += travel
+            finger.status = regs.STATUS_GRASPING
             return
         stops = [finger.target] + [p for p in (contact, jam) if p != NO_POSITION and p < finger.angle]
         finger.angle = max(float(max(stops)), finger.angle - travel)

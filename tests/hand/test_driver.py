@@ -1,0 +1,126 @@
+"""InspireHand through open_hand(transport="sim"): commands, and close_to outcomes from readback."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from mka_ur5_inspire.hand.driver import OUTCOMES
+from mka_ur5_inspire.hand.factory import HandConfig, HandResult, TransportError, open_hand
+
+FAST = dict(sim_max_rate=5000.0, timeout_s=0.2, retries=2)
+INDEX = 3
+
+
+@pytest.fixture(params=["serial", "modbus"])
+def sim_protocol(request):
+    return request.param
+
+
+def hand_with(**overrides):
+    return open_hand(HandConfig(**{**FAST, **overrides}))
+
+
+def test_set_and_read_registers(sim_protocol):
+    with hand_with(sim_protocol=sim_protocol) as hand:
+        hand.set_speed(1000)
+        hand.set_force([100, 200, 300, 400, 500, 600])
+        hand.set_angles([0, -1, 0, -1, 0, -1])
+        result = hand.open()
+        assert result.outcome == "reached" and min(result.angles) >= 1000 - hand.config.position_tolerance
+        assert hand.read_forces() == (0,) * 6
+        assert hand.read_status().ok
+
+
+def test_close_to_stops_on_force(sim_protocol):
+    objects = (-1, -1, -1, 450, -1, -1)
+    with hand_with(sim_protocol=sim_protocol, sim_object_positions=objects) as hand:
+        result = hand.close_to([200] * 6, force_limit=300, timeout_s=3.0)
+        assert isinstance(result, HandResult) and result.outcome in OUTCOMES
+        assert result.outcome == "force_limited"
+        assert result.fingers[INDEX] == "force_limited"
+        assert result.fingers[:INDEX] == ("reached",) * 3
+        assert result.angles[INDEX] == 450 and result.forces[INDEX] >= 300
+        assert result.status.names[INDEX] == "force_reached"
+
+
+def test_slow_contact_speed_limits_force_overshoot():
+    objects = (-1, -1, -1, 350, -1, -1)
+    overshoot = {}
+    for speed in (100, 1000):
+        with hand_with(sim_object_positions=objects, sim_max_rate=2000.0, contact_speed=speed,
+                       sim_contact_stiffness=20.0) as hand:
+            result = hand.close_to([200] * 6, force_limit=300, timeout_s=3.0)
+            assert result.outcome == "force_limited"
+            overshoot[speed] = result.forces[INDEX] - 300
+    assert overshoot[100] <= overshoot[1000]
+
+
+def test_close_to_stops_on_stall_reported_by_hand(sim_protocol):
+    with hand_with(sim_protocol=sim_protocol, sim_jam_positions=(-1, 600, -1, -1, -1, -1)) as hand:
+        result = hand.close_to([300] * 6, force_limit=500, timeout_s=3.0)
+        assert result.outcome == "stalled"
+        assert result.fingers[1] == "stalled" and result.fingers[0] == "reached"
+        assert result.status.error_names == {"ring": ("stall",)}
+        hand.clear_error()
+        assert hand.read_status().ok
+        assert hand.open().outcome == "reached"
+
+
+def test_close_to_detects_stall_from_readback_alone():
+    config = dict(sim_jam_positions=(-1, -1, 700, -1, -1, -1), sim_stall_after_s=60.0, stall_window_s=0.2)
+    with hand_with(**config) as hand:
+        result = hand.close_to([300] * 6, force_limit=500, timeout_s=3.0)
+        assert result.outcome == "stalled" and result.fingers[2] == "stalled"
+        assert result.status.ok
+        assert result.elapsed_s < 3.0
+
+
+def test_close_to_times_out_and_stops_fingers():
+    with hand_with(sim_max_rate=200.0) as hand:
+        result = hand.close_to([0] * 6, force_limit=500, timeout_s=0.4)
+        assert result.outcome == "timeout" and set(result.fingers) == {"pending"}
+        assert 0.4 <= result.elapsed_s < 1.5
+        stopped = hand.read_angles()
+        assert all(abs(a - b) <= 20 for a, b in zip(stopped, result.angles))
+        assert min(stopped) > 0
+
+
+def test_close_to_leaves_held_actuators_alone():
+    with hand_with() as hand:
+        result = hand.close_to([300, -1, 300, -1, 300, -1], force_limit=500, timeout_s=3.0)
+        assert result.outcome == "reached"
+        assert result.fingers[1::2] == ("held",) * 3
+        assert result.angles[1::2] == (1000,) * 3
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda h: h.set_angles([0] * 5), "expected 6"),
+    (lambda h: h.set_speed([2000] * 6), "outside"),
+    (lambda h: h.close_to([0] * 6, force_limit=-1, timeout_s=1.0), "force_limit"),
+    (lambda h: h.close_to([0] * 6, force_limit=300, timeout_s=0.0), "timeout_s"),
+])
+def test_bad_values_raise_value_error(call, match):
+    with hand_with() as hand:
+        with pytest.raises(ValueError, match=match):
+            call(hand)
+
+
+def test_bus_failure_surfaces_as_transport_error():
+    with hand_with(timeout_s=0.05, retries=1) as hand:
+        hand.simulation.faults.disconnected = True
+        with pytest.raises(TransportError):
+            hand.close_to([0] * 6, force_limit=300, timeout_s=1.0)
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match="transport"):
+        HandConfig(transport="usb")
+    with pytest.raises(ValueError, match="forces needs 6"):
+        HandConfig(forces=(1, 2))
+    assert dataclasses.asdict(HandConfig())["baud"] == 115200
+
+
+def test_missing_serial_port_fails_at_open():
+    with pytest.raises(TransportError, match="io_error"):
+        open_hand(HandConfig(transport="serial", port="/dev/no-such-inspire"))
