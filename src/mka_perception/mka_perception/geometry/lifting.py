@@ -1,0 +1,116 @@
+"""Lifting 2D keypoints to 3D with aligned depth and the colour intrinsics.
+
+Depth is in metres with NaN for invalid pixels (see ``mka_msgs_py.images.depth_to_metres``
+for 16UC1 mm / 32FC1 m messages). Around each keypoint, the valid depth values of a
+``(2*window_px+1)^2`` window (restricted to the object mask when one is given) are
+reduced with the median; fewer than ``min_valid_fraction`` of the window valid makes
+the keypoint invalid, with a reason. Deprojection uses the full distortion model
+(``cv2.undistortPoints`` iterated to 1e-14; ``cv2.fisheye`` for ``equidistant``), in the colour optical
+frame (x right, y down, z forward), metres. Pixel ``(u, v)`` is the column/row index,
+whose centre is the integer coordinate, as in ROS CameraInfo.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from mka_msgs_py.camera_info import Intrinsics
+from mka_msgs_py.poses import transform_points
+
+_UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-14)
+
+
+@dataclass
+class LiftingConfig:
+    """``window_px`` half-width of the depth window (pixels); depth limits in metres."""
+
+    window_px: int = 4
+    min_valid_fraction: float = 0.25
+    min_depth_m: float = 0.1
+    max_depth_m: float = 5.0
+
+
+@dataclass(frozen=True)
+class LiftedKeypoints:
+    """``points`` ``(K, 3)`` metres in the camera frame (NaN where invalid), ``depth_m``
+    ``(K,)``, ``valid`` ``(K,)`` and a ``reasons`` entry per keypoint (``""`` when valid)."""
+
+    points: np.ndarray
+    depth_m: np.ndarray
+    valid: np.ndarray
+    reasons: tuple[str, ...]
+
+    @property
+    def all_valid(self) -> bool:
+        return bool(self.valid.all())
+
+    def transformed(self, parent_from_camera: np.ndarray) -> np.ndarray:
+        """The points expressed in another frame (``T_parent_camera`` 4x4)."""
+        return transform_points(parent_from_camera, self.points)
+
+
+def sample_depth(depth_m: np.ndarray, pixel: np.ndarray, config: LiftingConfig,
+                 mask: np.ndarray | None = None) -> tuple[float, str]:
+    """Median valid depth around ``pixel`` ``(u, v)``; ``(nan, reason)`` when unusable."""
+    height, width = depth_m.shape
+    u, v = int(round(float(pixel[0]))), int(round(float(pixel[1])))
+    if not (0 <= u < width and 0 <= v < height):
+        return float("nan"), f"pixel ({u}, {v}) is outside the {width}x{height} depth image"
+    r = config.window_px
+    rows, cols = slice(max(0, v - r), v + r + 1), slice(max(0, u - r), u + r + 1)
+    window = depth_m[rows, cols]
+    usable = np.isfinite(window) & (window >= config.min_depth_m) & (window <= config.max_depth_m)
+    if mask is not None:
+        usable &= mask[rows, cols]
+    needed = max(1, int(np.ceil(config.min_valid_fraction * (2 * r + 1) ** 2)))
+    count = int(usable.sum())
+    if count < needed:
+        return float("nan"), (f"only {count} valid depth pixels around ({u}, {v}), need {needed} "
+                              f"(holes, out of range {config.min_depth_m}-{config.max_depth_m} m"
+                              f"{', or off the object mask' if mask is not None else ''})")
+    return float(np.median(window[usable])), ""
+
+
+def normalised_rays(pixels: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
+    """``(K, 2)`` pixels -> ``(K, 2)`` undistorted normalised coordinates ``(x/z, y/z)``."""
+    pixels = np.asarray(pixels, dtype=np.float64).reshape(-1, 1, 2)
+    if not intrinsics.has_distortion:
+        return np.stack([(pixels[:, 0, 0] - intrinsics.cx) / intrinsics.fx,
+                         (pixels[:, 0, 1] - intrinsics.cy) / intrinsics.fy], axis=1)
+    if intrinsics.distortion_model == "equidistant":
+        rays = cv2.fisheye.undistortPoints(pixels, intrinsics.k, intrinsics.distortion[:4],
+                                           criteria=_UNDISTORT_CRITERIA)
+    else:
+        rays = cv2.undistortPoints(pixels, intrinsics.k, intrinsics.distortion, None, None, None,
+                                   _UNDISTORT_CRITERIA)
+    return rays.reshape(-1, 2)
+
+
+def deproject(pixels: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
+    """Pixels ``(K, 2)`` with depths ``(K,)`` (z, metres) -> camera-frame points ``(K, 3)``."""
+    rays = normalised_rays(pixels, intrinsics)
+    depth_m = np.asarray(depth_m, dtype=np.float64).reshape(-1, 1)
+    return np.hstack([rays * depth_m, depth_m])
+
+
+def lift_keypoints(pixels: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics,
+                   config: LiftingConfig | None = None, mask: np.ndarray | None = None
+                   ) -> LiftedKeypoints:
+    """Lift ``(K, 2)`` keypoints with a metres depth image aligned to the colour image."""
+    config = config or LiftingConfig()
+    depth_m = np.asarray(depth_m)
+    if depth_m.ndim != 2 or not np.issubdtype(depth_m.dtype, np.floating):
+        raise ValueError(f"depth must be a (H, W) float image in metres, got {depth_m.dtype} "
+                         f"{depth_m.shape}")
+    intrinsics.check_image_size(depth_m.shape[1], depth_m.shape[0])
+    pixels = np.asarray(pixels, dtype=np.float64).reshape(-1, 2)
+    samples = [sample_depth(depth_m, pixel, config, mask) for pixel in pixels]
+    depths = np.array([z for z, _ in samples])
+    reasons = tuple(reason for _, reason in samples)
+    valid = np.array([not reason for reason in reasons])
+    points = np.full((len(pixels), 3), np.nan)
+    if valid.any():
+        points[valid] = deproject(pixels[valid], depths[valid], intrinsics)
+    return LiftedKeypoints(points, depths, valid, reasons)

@@ -1,0 +1,134 @@
+"""Object masks from aligned depth alone: RANSAC support plane, blobs above it, one object.
+
+1. Back-project valid depth (every ``stride``-th pixel) and fit the dominant plane with
+   RANSAC (``plane_threshold_m`` inlier distance), refined by least squares on its inliers.
+2. Pixels whose points lie between ``min_height_m`` and ``max_height_m`` on the camera
+   side of the plane are object candidates; opening/closing (``*_kernel_px``) cleans them.
+3. 8-connected components whose area ratio is within [``min_area_ratio``,
+   ``max_area_ratio``] are kept; the one nearest the image centre (``selection="center"``)
+   or the camera (``"nearest"``, median depth) is the object.
+4. The object is split into ``num_regions`` equal-area bands along its long axis.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from mka_msgs_py.camera_info import Intrinsics
+
+from ..errors import NoObjectError
+from .regions import ObjectMasks, area_ratio_ok, split_along_principal_axis
+
+SELECTIONS = ("center", "nearest")
+
+
+@dataclass
+class DepthMaskConfig:
+    """Depth mask source parameters (metres, pixels, ratios of the image area)."""
+
+    num_regions: int = 3
+    stride: int = 4
+    ransac_iterations: int = 150
+    plane_threshold_m: float = 0.008
+    min_height_m: float = 0.012
+    max_height_m: float = 0.4
+    min_depth_m: float = 0.1
+    max_depth_m: float = 3.0
+    open_kernel_px: int = 3
+    close_kernel_px: int = 5
+    min_area_ratio: float = 0.002
+    max_area_ratio: float = 0.4
+    selection: str = "center"
+    seed: int = 0
+
+    def validate(self) -> None:
+        if self.selection not in SELECTIONS:
+            raise ValueError(f"depth mask selection {self.selection!r} is not one of {SELECTIONS}")
+        if self.num_regions < 1 or self.stride < 1 or self.ransac_iterations < 1:
+            raise ValueError("num_regions, stride and ransac_iterations must be >= 1")
+
+
+def _points(depth_m: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
+    """``(H, W, 3)`` camera-frame points (NaN where invalid); lens distortion is ignored,
+    which only matters for segmentation at the image borders."""
+    height, width = depth_m.shape
+    cols, rows = np.meshgrid(np.arange(width), np.arange(height))
+    x = (cols - intrinsics.cx) / intrinsics.fx * depth_m
+    y = (rows - intrinsics.cy) / intrinsics.fy * depth_m
+    return np.stack([x, y, depth_m], axis=-1)
+
+
+def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
+                     rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """Plane ``n . p + d = 0`` (unit ``n``, ``d > 0``: camera on the positive side)."""
+    if len(points) < 3:
+        raise NoObjectError(f"only {len(points)} valid depth points: cannot fit the support plane")
+    best_count, best = -1, None
+    for _ in range(iterations):
+        sample = points[rng.choice(len(points), 3, replace=False)]
+        normal = np.cross(sample[1] - sample[0], sample[2] - sample[0])
+        norm = np.linalg.norm(normal)
+        if norm < 1e-12:
+            continue
+        normal /= norm
+        count = int((np.abs(points @ normal - normal @ sample[0]) < threshold).sum())
+        if count > best_count:
+            best_count, best = count, (normal, -normal @ sample[0])
+    if best is None:
+        raise NoObjectError("RANSAC found no support plane (degenerate depth)")
+    normal, offset = best
+    inliers = points[np.abs(points @ normal + offset) < threshold]
+    centroid = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][-1]
+    offset = -normal @ centroid
+    return (normal, offset) if offset > 0 else (-normal, -offset)
+
+
+class DepthMaskSource:
+    """:class:`~.regions.MaskSource` from depth; see the module docstring."""
+
+    name = "depth"
+
+    def __init__(self, config: DepthMaskConfig | None = None) -> None:
+        self.config = config or DepthMaskConfig()
+        self.config.validate()
+
+    def object_mask(self, depth_m: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
+        """The selected object's ``(H, W)`` mask; raises :class:`NoObjectError` with a reason."""
+        c = self.config
+        points = _points(depth_m, intrinsics)
+        usable = np.isfinite(depth_m) & (depth_m >= c.min_depth_m) & (depth_m <= c.max_depth_m)
+        sampled = points[::c.stride, ::c.stride][usable[::c.stride, ::c.stride]]
+        normal, offset = fit_plane_ransac(sampled, c.plane_threshold_m, c.ransac_iterations,
+                                          np.random.default_rng(c.seed))
+        with np.errstate(invalid="ignore"):
+            height = points @ normal + offset                 # > 0 on the camera side
+        above = usable & (height >= c.min_height_m) & (height <= c.max_height_m)
+        mask = above.astype(np.uint8)
+        if c.open_kernel_px > 1:
+            mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((c.open_kernel_px,) * 2, np.uint8))
+        if c.close_kernel_px > 1:
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((c.close_kernel_px,) * 2, np.uint8))
+        count, labels, _, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        blobs = [label for label in range(1, count)
+                 if area_ratio_ok(labels == label, c.min_area_ratio, c.max_area_ratio)]
+        if not blobs:
+            raise NoObjectError(f"no object above the support plane: {count - 1} blobs, none with "
+                                f"an area ratio in [{c.min_area_ratio}, {c.max_area_ratio}]")
+        if c.selection == "center":
+            centre = np.array([(depth_m.shape[1] - 1) / 2, (depth_m.shape[0] - 1) / 2])
+            best = min(blobs, key=lambda label: np.linalg.norm(centroids[label] - centre))
+        else:
+            best = min(blobs, key=lambda label: float(np.nanmedian(depth_m[labels == label])))
+        return labels == best
+
+    def masks(self, rgb: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> ObjectMasks:
+        intrinsics.check_image_size(depth_m.shape[1], depth_m.shape[0])
+        mask = self.object_mask(depth_m, intrinsics)
+        rows, cols = np.nonzero(mask)
+        centroid = np.array([cols.mean(), rows.mean()])
+        nearest = np.argmin((cols - centroid[0]) ** 2 + (rows - centroid[1]) ** 2)
+        return ObjectMasks(mask, split_along_principal_axis(mask, self.config.num_regions),
+                           (float(cols[nearest]), float(rows[nearest])), self.name)

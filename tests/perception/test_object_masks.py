@@ -1,0 +1,105 @@
+"""Mask sources: depth (RANSAC plane removal, component choice, S regions) and SAM
+prompted automatically from the depth object with bounded retries (injected predictor)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mka_perception.errors import NoObjectError
+from mka_perception.geometry.tabletop_scene import TabletopSceneConfig, render_tabletop
+from mka_perception.masks.depth_masks import DepthMaskConfig, DepthMaskSource
+from mka_perception.masks.regions import split_along_principal_axis
+from mka_perception.masks.sam_masks import (SamMaskConfig, SamMaskSource, SamWeightsError,
+                                            load_sam_predictor)
+
+SMALL = TabletopSceneConfig(width=160, height=120, focal_px=150.0)
+
+
+def iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def test_depth_source_finds_the_box_on_a_tilted_table_and_splits_it():
+    scene = render_tabletop(SMALL)
+    masks = DepthMaskSource(DepthMaskConfig(num_regions=3)).masks(scene.rgb, scene.depth_m,
+                                                                  scene.intrinsics)
+    assert masks.source == "depth" and iou(masks.object_mask, scene.object_mask) > 0.8
+    assert masks.regions.shape == (3, 120, 160)
+    assert not (masks.regions.sum(axis=0) > 1).any()
+    np.testing.assert_array_equal(masks.regions.any(axis=0), masks.object_mask)
+    u, v = map(int, masks.prompt)
+    assert masks.object_mask[v, u]
+
+
+def test_depth_source_picks_by_centre_or_by_nearness():
+    scene = render_tabletop(SMALL)
+    depth = scene.depth_m.copy()
+    depth[5:25, 5:30] -= 0.08                       # a second, nearer blob in the corner
+    centre = DepthMaskSource(DepthMaskConfig(selection="center")).object_mask(depth, scene.intrinsics)
+    nearest = DepthMaskSource(DepthMaskConfig(selection="nearest")).object_mask(depth, scene.intrinsics)
+    assert iou(centre, scene.object_mask) > 0.8
+    assert nearest[10:20, 10:25].all() and not nearest[scene.object_mask].any()
+
+
+def test_empty_table_and_no_depth_are_clear_errors():
+    scene = render_tabletop(TabletopSceneConfig(width=160, height=120, focal_px=150.0,
+                                                box_size_m=(0.001, 0.001, 0.001)))
+    with pytest.raises(NoObjectError, match="no object above the support plane"):
+        DepthMaskSource().object_mask(scene.depth_m, scene.intrinsics)
+    with pytest.raises(NoObjectError, match="valid depth points"):
+        DepthMaskSource().object_mask(np.full((120, 160), np.nan, np.float32), scene.intrinsics)
+
+
+def test_split_is_along_the_long_axis():
+    mask = np.zeros((20, 60), bool)
+    mask[8:12, 5:55] = True
+    regions = split_along_principal_axis(mask, 2)
+    assert regions[0][:, :30].sum() in (0, regions[0].sum())   # bands separate left/right
+
+
+class FakePredictor:
+    """Records prompts; returns masks from a list of answers, one per predict() call."""
+
+    def __init__(self, answers):
+        self.answers, self.prompts, self.images = list(answers), [], 0
+
+    def set_image(self, image, image_format="RGB"):
+        assert image_format == "RGB" and image.dtype == np.uint8
+        self.images += 1
+
+    def predict(self, point_coords, point_labels, box, multimask_output):
+        self.prompts.append(tuple(point_coords[0]))
+        masks = self.answers.pop(0)
+        return masks, np.linspace(0.9, 0.5, len(masks)), None
+
+
+def test_sam_prompted_from_depth_centroid_keeps_masks_within_area_limits():
+    scene = render_tabletop(SMALL)
+    full = np.ones((120, 160), bool)
+    answer = np.stack([full, scene.object_mask, scene.object_mask & (np.arange(160) < 80)])
+    fake = FakePredictor([answer])
+    source = SamMaskSource(SamMaskConfig(num_regions=3), DepthMaskSource(), predictor=fake)
+    masks = source.masks(scene.rgb, scene.depth_m, scene.intrinsics)
+    assert masks.source == "sam" and masks.regions.shape[0] == 2     # full-frame mask skipped
+    u, v = map(int, fake.prompts[0])
+    assert scene.object_mask[v, u] and fake.images == 1
+
+
+def test_sam_retries_are_bounded():
+    scene = render_tabletop(SMALL)
+    useless = np.ones((1, 120, 160), bool)
+    fake = FakePredictor([useless] * 10)
+    source = SamMaskSource(SamMaskConfig(max_attempts=3), DepthMaskSource(), predictor=fake)
+    with pytest.raises(NoObjectError, match="3 prompts"):
+        source.masks(scene.rgb, scene.depth_m, scene.intrinsics)
+    assert len(fake.prompts) == 3 and len(set(fake.prompts)) == 3
+
+
+def test_sam_checkpoint_errors(tmp_path):
+    with pytest.raises(SamWeightsError, match="does not exist"):
+        load_sam_predictor(SamMaskConfig(checkpoint=str(tmp_path / "sam.pth")))
+    (tmp_path / "bad.pth").write_bytes(b"not a checkpoint")
+    with pytest.raises(SamWeightsError, match="corrupt"):
+        load_sam_predictor(SamMaskConfig(checkpoint=str(tmp_path / "bad.pth")))
+    with pytest.raises(SamWeightsError, match="model_type"):
+        load_sam_predictor(SamMaskConfig(model_type="vit_x"))
