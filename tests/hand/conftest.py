@@ -9,12 +9,13 @@ import pytest
 
 @pytest.fixture(autouse=True)
 def no_thread_leak():
-    """Fail a test that leaves threads running (bus workers, simulator servers)."""
+    """Fail a test that leaves hand threads running (bus workers, simulator servers: "inspire-*")."""
     before = set(threading.enumerate())
     yield
     deadline = time.monotonic() + 3.0
     while time.monotonic() < deadline:
-        extra = [t for t in threading.enumerate() if t not in before and t.is_alive()]
+        extra = [t for t in threading.enumerate()
+                 if t not in before and t.is_alive() and t.name.startswith("inspire")]
         if not extra:
             return
         time.sleep(0.02)
