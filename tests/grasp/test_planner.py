@@ -102,3 +102,11 @@ def test_freshness(age, ok):
         with pytest.raises(KeypointError) as caught:
             check_fresh(age, 0.5)
         assert caught.value.reason == KeypointError.STALE
+
+
+@pytest.mark.parametrize("frame", ["base_link", "camera_color_optical_frame"])
+def test_wrong_shapes_are_keypoint_errors_in_any_frame(planner, frame):
+    for bad in (np.zeros(9), np.zeros((4, 3)), [[0.0, 0.0]] * 3):
+        with pytest.raises(KeypointError) as caught:
+            planner.plan(bad, frame, "press drill")
+        assert caught.value.reason == KeypointError.WRONG_SHAPE

@@ -38,7 +38,7 @@ class KeypointFrames:
     def to_base(self, points: np.ndarray, frame_id: str) -> np.ndarray:
         """``(n, 3)`` points given in ``frame_id`` -> the same points in the base frame."""
         if frame_id == self.base_frame:
-            return np.asarray(points, dtype=float)
+            return np.array(points, dtype=float)
         if frame_id == self.camera_frame:
             rotation, translation = self.base_from_camera[:3, :3], self.base_from_camera[:3, 3]
             return np.asarray(points, dtype=float) @ rotation.T + translation

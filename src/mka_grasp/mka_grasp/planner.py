@@ -21,7 +21,7 @@ from .errors import CalibrationError
 from .fit import FitConfig, fit_triangle
 from .gestures import DEFAULT_GESTURES, Gesture, GestureTable, load_gestures
 from .keypoint_frames import KeypointFrames
-from .triangle import triangle_frame
+from .triangle import as_triangle, triangle_frame
 from .wrist_target import ApproachConfig, wrist_targets
 
 
@@ -94,11 +94,11 @@ class GraspPlanner:
         """
         task = self.gestures.parse(task)
         gesture = self.gestures.for_task(task)
-        object_points = self.frames.to_base(keypoints, frame_id)
+        object_points = self.frames.to_base(as_triangle(keypoints), frame_id)
         fit = fit_triangle(self._hand_points[gesture.finger], object_points, self._fit)
         object_frame = triangle_frame(fit.adjusted)
         targets = wrist_targets(object_frame, self._hand_frames[gesture.finger],
                                 self._approach)
         return GraspPlan(task.name, gesture, self.frames.base_frame, targets.wrist,
-                         targets.pregrasp, targets.lift, np.asarray(object_points, float),
+                         targets.pregrasp, targets.lift, object_points,
                          fit.adjusted, object_frame, fit.residuals, fit.rms_residual)
