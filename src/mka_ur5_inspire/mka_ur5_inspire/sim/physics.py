@@ -1,0 +1,96 @@
+"""Physics state of the cell: arm joints, hand commands, tool poses, contacts, stepping."""
+from __future__ import annotations
+
+from typing import Sequence
+
+import mujoco
+import numpy as np
+from mka_msgs_py.contract import HAND_ACTUATORS
+
+from .hand import units_to_angles
+from .scene import SimScene
+from .spec_tools import quat_wxyz
+
+
+class CellPhysics:
+    """Owns the ``MjData`` of a :class:`SimScene`; every pose is in the world (= base_link)."""
+
+    def __init__(self, scene: SimScene) -> None:
+        self.scene = scene
+        self.model = scene.model
+        self.data = mujoco.MjData(scene.model)
+        self._arm_qpos = [self.model.joint(j).qposadr[0] for j in scene.arm_joints]
+        self._arm_dof = [self.model.joint(j).dofadr[0] for j in scene.arm_joints]
+        self._arm_ctrl = [self.model.actuator(j).id for j in scene.arm_joints]
+        self._hand_ctrl = [self.model.actuator(a).id for a in scene.hand_actuators]
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def arm_positions(self) -> np.ndarray:
+        return self.data.qpos[self._arm_qpos].copy()
+
+    def arm_velocities(self) -> np.ndarray:
+        return self.data.qvel[self._arm_dof].copy()
+
+    def set_arm(self, positions: Sequence[float]) -> None:
+        """Teleport the arm (and hold it there): joints in ``UR_JOINTS`` order, rad."""
+        positions = np.asarray(positions, dtype=float)
+        self.data.qpos[self._arm_qpos] = positions
+        self.data.qvel[self._arm_dof] = 0.0
+        self.command_arm(positions)
+        mujoco.mj_forward(self.model, self.data)
+
+    def command_arm(self, positions: Sequence[float]) -> None:
+        """Servo targets of the arm joints, rad."""
+        self.data.ctrl[self._arm_ctrl] = np.asarray(positions, dtype=float)
+
+    def command_hand(self, units: Sequence[float]) -> None:
+        """Hand targets in Inspire units (``HAND_ACTUATORS`` order, 0..1000, 1000 open)."""
+        self.data.ctrl[self._hand_ctrl] = units_to_angles(units, self.scene.config.hand)
+
+    def open_hand(self) -> None:
+        self.command_hand([1000] * len(HAND_ACTUATORS))
+
+    def set_tool_pose(self, tool: str, pose: np.ndarray) -> None:
+        """Place ``tool`` (4x4 world pose of its frame) at rest."""
+        joint = self.model.joint(f"{tool}_free")
+        address, dof = joint.qposadr[0], joint.dofadr[0]
+        self.data.qpos[address:address + 3] = pose[:3, 3]
+        self.data.qpos[address + 3:address + 7] = quat_wxyz(pose[:3, :3])
+        self.data.qvel[dof:dof + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def tool_pose(self, tool: str) -> np.ndarray:
+        """4x4 world pose of ``tool``'s frame."""
+        body = self.data.body(tool)
+        pose = np.eye(4)
+        pose[:3, :3] = body.xmat.reshape(3, 3)
+        pose[:3, 3] = body.xpos
+        return pose
+
+    def body_pose(self, name: str) -> np.ndarray:
+        return self.tool_pose(name)
+
+    def step(self, seconds: float) -> None:
+        """Advance physics by ``seconds`` (rounded to whole timesteps)."""
+        steps = max(1, int(round(seconds / self.model.opt.timestep)))
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+
+    def contact_force(self, geom_a: str, geom_b_prefix: str) -> float:
+        """Total normal force (N) between geom ``geom_a`` and geoms named ``geom_b_prefix*``."""
+        total, wrench = 0.0, np.zeros(6)
+        a = self.model.geom(geom_a).id
+        for index in range(self.data.ncon):
+            contact = self.data.contact[index]
+            pair = {contact.geom1, contact.geom2}
+            if a not in pair:
+                continue
+            other = (pair - {a}).pop() if len(pair) == 2 else a
+            if not self.model.geom(other).name.startswith(geom_b_prefix):
+                continue
+            mujoco.mj_contactForce(self.model, self.data, index, wrench)
+            total += abs(wrench[0])
+        return total

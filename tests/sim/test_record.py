@@ -1,0 +1,85 @@
+"""mka-sim-record: the bag reads back with rosbags, the GT sidecar agrees, the demo replays."""
+from __future__ import annotations
+
+import json
+import subprocess
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mka_msgs_py.contract import CAMERA_FRAME, CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
+from mka_msgs_py.node_tools import camera_qos
+from mka_perception.recording import Recording, read_rgbd_frames
+from sensor_msgs.msg import CameraInfo, Image
+
+from mka_ur5_inspire.sim.record import GROUND_TRUTH_FILE, load_record_config, record
+from tests.ros_harness import executable, ros_harness, run_node, wait_for
+
+DEMO = Path(__file__).resolve().parents[1] / "fixtures" / "recordings" / "demo"
+
+
+def small_config(frames: int = 2):
+    config = load_record_config("sim.yaml")
+    camera = replace(config.scene.camera, width=160, height=120, focal_px=154.0)
+    return replace(config, frames=frames, scene=replace(config.scene, camera=camera))
+
+
+def test_recording_reads_back_with_ground_truth(tmp_path):
+    document = record(small_config(), tmp_path / "bag")
+    with Recording(tmp_path / "bag", [COLOR_TOPIC, DEPTH_TOPIC, CAMERA_INFO_TOPIC,
+                                      "/joint_states"]) as bag:
+        assert all(bag.message_count(t) == 2 for t in bag.topics)
+        depth = bag.decode(next(bag.messages([DEPTH_TOPIC])))
+        assert depth.encoding == "16UC1" and depth.header.frame_id == CAMERA_FRAME
+    frames = list(read_rgbd_frames(tmp_path / "bag"))
+    sidecar = json.loads((tmp_path / "bag" / GROUND_TRUTH_FILE).read_text())
+    assert sidecar == json.loads(json.dumps(document))
+    assert [f.stamp_s for f in frames] == pytest.approx([f["stamp_ns"] * 1e-9 for f in sidecar["frames"]])
+    task = sidecar["frames"][0]["tools"]["drill"]["tasks"]["hold_drill"]
+    u, v = np.rint(task["pixels"][0]).astype(int)
+    measured = frames[0].depth_m[v, u]
+    assert measured == pytest.approx(task["camera"][0][2], abs=0.02), "GT functional point on the handle"
+    np.testing.assert_allclose(np.array(task["camera"]),
+                               (np.linalg.inv(sidecar["base_from_camera"])
+                                @ np.c_[task["base"], np.ones(3)].T).T[:, :3], atol=1e-9)
+
+
+def test_demo_fixture_is_what_the_documented_command_produces(tmp_path):
+    regenerated = record(replace(load_record_config("sim.yaml"), frames=3, seed=0), tmp_path / "demo")
+    shipped = json.loads((DEMO / GROUND_TRUTH_FILE).read_text())
+    for mine, theirs in zip(regenerated["frames"], shipped["frames"]):
+        for tool, gt in mine["tools"].items():
+            np.testing.assert_allclose(gt["pose_base"], theirs["tools"][tool]["pose_base"], atol=1e-6)
+    for new, old in zip(read_rgbd_frames(tmp_path / "demo"), read_rgbd_frames(DEMO)):
+        assert np.mean(np.abs(new.rgb.astype(int) - old.rgb)) < 2.0
+
+
+def test_demo_fixture_is_small_and_complete():
+    assert sum(p.stat().st_size for p in DEMO.iterdir()) <= 5 * 1024 * 1024
+    frames = list(read_rgbd_frames(DEMO))
+    assert len(frames) == 3 and frames[0].rgb.shape == (480, 640, 3)
+    assert np.isfinite(frames[0].depth_m).mean() > 0.9
+
+
+def test_cli_rejects_an_unknown_tool(tmp_path):
+    result = subprocess.run([str(executable("mka_ur5_inspire", "mka-sim-record")), "--output",
+                             str(tmp_path / "x"), "--tools", "hammer"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1 and "unknown tools ['hammer']" in result.stderr
+
+
+@pytest.mark.ros
+def test_demo_replays_through_fake_camera_node():
+    received: dict[str, list] = {"color": [], "depth": [], "info": []}
+    with ros_harness() as ros:
+        node = ros.node("demo_listener")
+        node.create_subscription(Image, COLOR_TOPIC, received["color"].append, camera_qos())
+        node.create_subscription(Image, DEPTH_TOPIC, received["depth"].append, camera_qos())
+        node.create_subscription(CameraInfo, CAMERA_INFO_TOPIC, received["info"].append, camera_qos())
+        with run_node("mka_perception", "fake_camera_node",
+                      ["--ros-args", "-p", f"bag_path:={DEMO}", "-p", "loop:=true"]):
+            assert wait_for(lambda: all(len(v) >= 2 for v in received.values()), timeout=30.0)
+    assert (received["color"][0].encoding, received["depth"][0].encoding) == ("rgb8", "16UC1")
+    assert (received["info"][0].width, received["info"][0].height) == (640, 480)
+    assert received["color"][0].header.frame_id == CAMERA_FRAME

@@ -1,0 +1,122 @@
+"""The simulated cell: kinematics = Pinocchio, hand on the calibrated triangle, tools, camera."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from mka_msgs_py.calibration import load_calibration
+from mka_msgs_py.poses import invert, transform_points
+
+from mka_ur5_inspire.arm.robot_model import Ur5Model
+from mka_ur5_inspire.sim.camera import RgbdRenderer, depth_to_millimetres
+from mka_ur5_inspire.sim.ground_truth import project
+from mka_ur5_inspire.sim.physics import CellPhysics
+from mka_ur5_inspire.sim.scene import CameraConfig, SceneConfig, build_scene
+from mka_ur5_inspire.sim.tools import ToolSpecError, find_task, ground_truth_keypoints, load_tools
+
+ALL_TOOLS = ("drill", "flashlight", "spraybottle", "kettle")
+SMALL_CAMERA = CameraConfig(width=160, height=120, focal_px=154.0)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return build_scene(SceneConfig(tools=ALL_TOOLS, camera=SMALL_CAMERA))
+
+
+def test_sim_fk_equals_pinocchio_fk(scene):
+    physics, model = CellPhysics(scene), Ur5Model()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        physics.set_arm(q)
+        np.testing.assert_allclose(physics.body_pose("tool0"), model.fk_flange(q), atol=1e-9)
+
+
+def test_open_fingertips_lie_on_the_calibrated_triangle(scene):
+    physics, model = CellPhysics(scene), Ur5Model()
+    q = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.4])
+    physics.set_arm(q)
+    expected = model.fk_keypoints(q)
+    np.testing.assert_allclose(physics.data.site("index_tip").xpos, expected[0], atol=1e-9)
+    np.testing.assert_allclose(physics.data.site("pinky_tip").xpos, expected[1], atol=1e-9)
+
+
+@pytest.mark.parametrize("task", ["Press Drill", "Hold Drill", "Click Flashlight",
+                                  "Hold Flashlight", "Press Spraybottle", "Hold Kettle"])
+def test_ground_truth_triangles_are_congruent_with_the_hand(task):
+    calibration = load_calibration()
+    _, spec = find_task(load_tools(), task)
+    points = ground_truth_keypoints(spec, calibration)
+    hand = calibration.triangle(spec.finger).as_array()
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        assert np.linalg.norm(points[i] - points[j]) == pytest.approx(
+            np.linalg.norm(hand[i] - hand[j]), abs=1e-9)
+
+
+def test_unknown_task_names_the_simulated_ones():
+    with pytest.raises(ToolSpecError, match="hold_drill"):
+        find_task(load_tools(), "Hold Hammer")
+
+
+def test_hand_closes_with_coupled_joints(scene):
+    physics = CellPhysics(scene)
+    physics.set_arm([np.pi, -1.5708, 1.5708, -1.5708, -1.5708, 0.0])
+    physics.command_hand([0, 0, 0, 0, 0, 0])
+    physics.step(1.0)
+    proximal = physics.data.joint("index_proximal_joint").qpos[0]
+    distal = physics.data.joint("index_distal_joint").qpos[0]
+    assert proximal > 1.2 and distal == pytest.approx(proximal, abs=0.05)
+    physics.open_hand()
+    physics.step(1.0)
+    assert physics.data.joint("index_proximal_joint").qpos[0] < 0.1
+
+
+def test_closing_on_a_tool_produces_contact_forces():
+    scene = build_scene(SceneConfig(tools=("flashlight",), camera=SMALL_CAMERA))
+    physics = CellPhysics(scene)
+    physics.set_arm([0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0])
+    hand = physics.body_pose("hand")
+    tool = hand.copy()  # flashlight axis (tool x) across the fingers (hand x), in front of the palm
+    tool[:3, 3] = transform_points(hand, np.array([[0.02, -0.045, 0.17]]))[0] - hand[:3, :3] @ [
+        -0.02, 0.0, 0.024]
+    physics.model.opt.gravity[:] = 0.0
+    physics.set_tool_pose("flashlight", tool)
+    physics.command_hand([0, 0, 0, 0, 1000, 1000])
+    physics.step(1.0)
+    force = sum(physics.contact_force(f"{finger}_distal_geom", "flashlight/")
+                + physics.contact_force(f"{finger}_proximal_geom", "flashlight/")
+                for finger in ("index", "middle", "ring", "little"))
+    assert force > 0.1
+
+
+def test_depth_matches_the_camera_geometry():
+    scene = build_scene(SceneConfig(tools=("drill",), camera=SMALL_CAMERA))
+    physics = CellPhysics(scene)
+    physics.set_arm([np.pi, -1.5708, 1.5708, -1.5708, -1.5708, 0.0])
+    pose = np.eye(4)
+    pose[:3, 3] = [0.5, 0.0, 0.0]
+    physics.set_tool_pose("drill", pose @ scene.tools["drill"].rest_pose)
+    physics.step(0.3)
+    renderer = RgbdRenderer(scene)
+    rgb, depth = renderer.render(physics.data)
+    renderer.close()
+    assert rgb.shape == (120, 160, 3) and depth.dtype == np.uint16
+    top_of_body = np.array([[0.015, 0.032, 0.182]])  # tool frame; +y is up when lying
+    camera = transform_points(invert(scene.calibration.base_from_camera),
+                              transform_points(physics.tool_pose("drill"), top_of_body))
+    u, v = np.rint(project(camera, renderer.intrinsics)[0]).astype(int)
+    assert depth[v, u] == pytest.approx(camera[0, 2] * 1000.0, abs=4.0)
+
+
+def test_depth_range_noise_and_holes():
+    camera = CameraConfig(min_depth_m=0.2, max_depth_m=1.0, depth_noise_at_1m=0.01,
+                          hole_fraction=0.5)
+    depth = np.full((50, 50), 0.5)
+    depth[0, 0], depth[0, 1] = 0.1, 2.0
+    exact = depth_to_millimetres(depth, CameraConfig(min_depth_m=0.2, max_depth_m=1.0))
+    assert exact[0, 0] == 0 and exact[0, 1] == 0 and exact[5, 5] == 500
+    noisy = depth_to_millimetres(depth, camera, np.random.default_rng(0))
+    assert 0.4 < np.mean(noisy == 0) < 0.6
+    valid = noisy[noisy > 0].astype(float)
+    assert 0.5 < valid.std() < 5.0 and abs(valid.mean() - 500) < 1.0
+    with pytest.raises(ValueError, match="random generator"):
+        depth_to_millimetres(depth, camera)
