@@ -163,7 +163,8 @@ class GraspSequence:
             raise SequenceError(f"hand {self.phase.value} ended {outcome!r}, "
                                 f"expected one of {list(accepted)}")
 
-    def _fresh_state(self):
+    def fresh_state(self):
+        """The backend's state; raises :class:`SequenceError` when older than the timeout."""
         state = self.backend.state()
         age = self._clock() - state.stamp_s
         if age > self.config.state_timeout_s:
@@ -173,7 +174,7 @@ class GraspSequence:
 
     def _move(self, segment: SampledTrajectory) -> None:
         self._check_stop()
-        state = self._fresh_state()
+        state = self.fresh_state()
         tolerances = ControllerTolerances(start_tolerance=self.config.start_tolerance)
         check_controller_rules(segment, self.joint_names, state.positions, tolerances)
         started = self._clock()
@@ -181,7 +182,7 @@ class GraspSequence:
         deadline = started + segment.duration + self.config.motion_margin_s
         while True:
             self._check_stop()
-            state = self._fresh_state()
+            state = self.fresh_state()
             if not state.active and self._clock() >= started + segment.duration:
                 break
             if self._clock() > deadline:

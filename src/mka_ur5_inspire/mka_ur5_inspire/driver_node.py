@@ -1,0 +1,225 @@
+"""driver_node: plans and (when armed) executes the grasp on the UR5 with the Inspire hand.
+
+Subscribes the pre-grasp and wrist (flange) targets (geometry_msgs/PoseStamped in
+``base_frame``), the closed hand gesture and the pre-shape (sensor_msgs/JointState,
+HAND_ACTUATORS, 0..1000) and, through the ``ros_ur_driver`` backend, ``/joint_states``.
+Each wrist pose (with a pre-grasp pose stamped within ``pose_pair_tolerance_s``) is
+planned at once and the plan published on ``~/planned_trajectory``. It is executed only
+when motion is enabled (``~/enable_motion``, std_srvs/SetBool; disarmed at start) and
+``dry_run`` is false. ``~/stop`` (std_srvs/Trigger) halts at once and disarms. Every state
+change is reported on /diagnostics. Planning, checks and sequencing live in ``arm/``.
+"""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool, Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from mka_msgs_py.contract import (BASE_FRAME, HAND_COMMAND_TOPIC, PREGRASP_POSE_TOPIC, UR_JOINTS,
+                                  WRIST_POSE_TOPIC)
+from mka_msgs_py.diagnostics import ERROR, OK, WARN
+from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, stamp_to_sec
+from mka_msgs_py.poses import pose_to_matrix
+
+from .arm.backend import BackendError, backend_class
+from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig
+from .arm.ik import IkConfig, IkError, Ur5Ik
+from .arm.limits import ArmLimits, WorkspaceBox
+from .arm.planner import GraspPlanner, PlannerConfig
+from .arm.robot_model import RobotModelConfig, Ur5Model
+from .arm.ros.messages import trajectory_to_msg
+from .arm.trajectory_checks import TrajectoryRejected
+from .hand.commands import command_from_arrays
+
+ROS_BACKEND = "ros_ur_driver"
+
+
+@dataclass(frozen=True)
+class DriverConfig:
+    """Topics, backend and safety switches of driver_node.
+
+    ``backend``: ``ros_ur_driver`` | ``sim`` | ``rtde`` (or any registered name); its own
+    parameters are ``<backend>.<field>``. ``motion_enabled``: armed at start (keep false).
+    ``dry_run``: plan and publish only, never execute. ``hand_enabled``: drive the hand
+    (parameters ``hand.<field>`` of HandConfig). ``pose_pair_tolerance_s``: max stamp
+    difference between the pre-grasp and the wrist pose, s. ``base_frame``: required
+    header frame of the targets.
+    """
+
+    backend: str = ROS_BACKEND
+    motion_enabled: bool = False
+    dry_run: bool = False
+    hand_enabled: bool = False
+    pregrasp_topic: str = PREGRASP_POSE_TOPIC
+    wrist_pose_topic: str = WRIST_POSE_TOPIC
+    hand_command_topic: str = HAND_COMMAND_TOPIC
+    hand_preshape_topic: str = "/mka/grasp/hand_preshape"
+    planned_trajectory_topic: str = "~/planned_trajectory"
+    base_frame: str = BASE_FRAME
+    pose_pair_tolerance_s: float = 0.5
+
+
+class DriverNode(Node):
+    """Thin adapter: messages/services -> GraspPlanner + GraspSequence; results -> topics."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("driver_node", **kwargs)
+        self.config = declare_config(self, DriverConfig)
+        self.diagnostics = DiagnosticsReporter(self, hardware_id=f"ur5:{self.config.backend}")
+        model = Ur5Model(declare_config(self, RobotModelConfig, prefix="model."))
+        limits = declare_config(self, ArmLimits, prefix="limits.")
+        self.planner = GraspPlanner(model, limits, declare_config(self, WorkspaceBox, "workspace."),
+                                    declare_config(self, PlannerConfig, "planner."),
+                                    Ur5Ik(model, limits, declare_config(self, IkConfig, "ik.")))
+        self.sequence_config = declare_config(self, SequenceConfig, prefix="sequence.")
+        self.armed = bool(self.config.motion_enabled)
+        self._pregrasp: tuple[float, np.ndarray] | None = None
+        self._gestures: dict[str, tuple[int, ...]] = {}
+        self._worker: threading.Thread | None = None
+        self.backend = self._make_backend()
+        self.hand = self._open_hand() if self.config.hand_enabled else None
+        self.sequence = GraspSequence(self.backend, self.hand, UR_JOINTS, self.sequence_config,
+                                      on_phase=self._on_phase)
+        self._planned = self.create_publisher(JointTrajectory,
+                                              self.config.planned_trajectory_topic, 10)
+        self.create_subscription(PoseStamped, self.config.pregrasp_topic, self._on_pregrasp, 10)
+        self.create_subscription(PoseStamped, self.config.wrist_pose_topic, self._on_wrist, 10)
+        self.create_subscription(JointState, self.config.hand_command_topic,
+                                 lambda msg: self._on_gesture("close", msg), 10)
+        self.create_subscription(JointState, self.config.hand_preshape_topic,
+                                 lambda msg: self._on_gesture("preshape", msg), 10)
+        self.create_service(SetBool, "~/enable_motion", self._on_enable)
+        self.create_service(Trigger, "~/stop", self._on_stop)
+        self.diagnostics.report(OK, "ready, disarmed" if not self.armed else "ready, ARMED",
+                                self._status())
+
+    def _make_backend(self):
+        name = self.config.backend
+        cls = backend_class(name)
+        backend_config = declare_config(self, cls.Config, prefix=f"{name}.")
+        backend = cls(backend_config, node=self) if name == ROS_BACKEND else cls(backend_config)
+        try:
+            backend.connect()
+        except BackendError as error:
+            self.diagnostics.report(ERROR, f"backend {name} not connected: {error}")
+        return backend
+
+    def _open_hand(self):
+        from .hand.factory import HandConfig, open_hand
+
+        hand_config = declare_config(self, HandConfig, prefix="hand.")
+        try:
+            return open_hand(hand_config)
+        except Exception as error:  # the node must come up and report, whatever the bus says
+            self.diagnostics.report(ERROR, f"hand not available ({hand_config.transport}): {error}")
+            return None
+
+    def _status(self, **values) -> dict:
+        return {"armed": self.armed, "dry_run": self.config.dry_run,
+                "backend": self.config.backend, "phase": self.sequence.phase.value, **values}
+
+    def _on_phase(self, phase: Phase, message: str, values) -> None:
+        level = ERROR if phase is Phase.FAILED else WARN if phase is Phase.STOPPED else OK
+        self.diagnostics.report(level, f"{phase.value}: {message}", self._status(**values))
+
+    def _on_enable(self, request: SetBool.Request, response: SetBool.Response):
+        self.armed = bool(request.data)
+        if not self.armed:
+            self.sequence.stop()
+        response.success, response.message = True, "armed" if self.armed else "disarmed"
+        self.diagnostics.report(WARN if self.armed else OK, f"motion {response.message}",
+                                self._status())
+        return response
+
+    def _on_stop(self, request: Trigger.Request, response: Trigger.Response):
+        self.armed = False
+        self.sequence.stop()
+        response.success, response.message = True, "stopped and disarmed"
+        self.diagnostics.report(WARN, response.message, self._status())
+        return response
+
+    def _target(self, msg: PoseStamped, what: str) -> np.ndarray | None:
+        if msg.header.frame_id != self.config.base_frame:
+            self.diagnostics.report(ERROR, f"{what} in frame {msg.header.frame_id!r}, expected "
+                                           f"{self.config.base_frame!r}: ignored")
+            return None
+        try:
+            return pose_to_matrix(msg.pose)
+        except ValueError as error:
+            self.diagnostics.report(ERROR, f"bad {what}: {error}")
+            return None
+
+    def _on_pregrasp(self, msg: PoseStamped) -> None:
+        target = self._target(msg, "pre-grasp pose")
+        if target is not None:
+            self._pregrasp = (stamp_to_sec(msg.header.stamp), target)
+
+    def _on_gesture(self, which: str, msg: JointState) -> None:
+        try:
+            self._gestures[which] = command_from_arrays(msg.name, msg.position).angles
+        except ValueError as error:
+            self.diagnostics.report(ERROR, f"bad hand {which} gesture: {error}")
+
+    def _on_wrist(self, msg: PoseStamped) -> None:
+        grasp = self._target(msg, "wrist pose")
+        if grasp is None:
+            return
+        if self.sequence.busy:
+            self.diagnostics.report(WARN, "grasp running: new wrist pose ignored", self._status())
+            return
+        if self._pregrasp is None or abs(self._pregrasp[0] - stamp_to_sec(msg.header.stamp)) \
+                > self.config.pose_pair_tolerance_s:
+            self.diagnostics.report(WARN, "no pre-grasp pose matching the wrist pose stamp",
+                                    self._status())
+            return
+        try:
+            state = self.sequence.fresh_state()
+            plan = self.planner.plan_grasp(state.positions, self._pregrasp[1], grasp)
+        except (BackendError, IkError, TrajectoryRejected, RuntimeError) as error:
+            self.diagnostics.report(ERROR, f"grasp refused: {error}", self._status())
+            return
+        self._planned.publish(trajectory_to_msg(plan.combined(), self.config.base_frame))
+        summary = {"duration_s": round(sum(s.duration for s in plan.segments), 3)}
+        if self.config.dry_run or not self.armed:
+            reason = "dry run" if self.config.dry_run else "disarmed"
+            self.diagnostics.report(OK, f"planned ({reason}, not executing)",
+                                    self._status(**summary))
+            return
+        if self.config.hand_enabled and (self.hand is None or "close" not in self._gestures):
+            self.diagnostics.report(ERROR, "grasp refused: hand enabled but no hand or no closed "
+                                           "gesture received", self._status())
+            return
+        self.diagnostics.report(OK, "planned, executing", self._status(**summary))
+        self._worker = threading.Thread(target=self.sequence.run, daemon=True, args=(
+            plan, self._gestures.get("preshape"), self._gestures.get("close")))
+        self._worker.start()
+
+    def destroy_node(self) -> None:
+        self.sequence.stop()
+        if self._worker is not None:
+            self._worker.join(timeout=2.0)
+        if self.hand is not None:
+            self.hand.close()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = DriverNode()
+    executor = MultiThreadedExecutor(num_threads=2)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,143 @@
+"""driver_node + fake_arm_node as installed executables, driven through rclpy:
+disarmed -> nothing moves; armed -> reaches the goal; stop mid-motion halts; stale joint
+states -> refusal on /diagnostics; the fake arm rejects a bad trajectory."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool, Trigger
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from mka_msgs_py.contract import JOINT_TRAJECTORY_TOPIC, UR_JOINTS
+from mka_msgs_py.poses import make_pose_stamped
+from mka_ur5_inspire.arm.robot_model import Ur5Model
+from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
+from ros_harness import ros_harness, run_node, wait_for
+
+pytestmark = pytest.mark.ros
+
+HOME = np.array(HOME_POSITIONS)
+FAST = ["--ros-args", "-p", "limits.speed_scale:=1.0",
+        "-p", "limits.max_acceleration:=[4.0, 4.0, 4.0, 4.0, 4.0, 4.0]",
+        "-p", "limits.max_jerk:=[40.0, 40.0, 40.0, 40.0, 40.0, 40.0]"]
+
+
+class Probe:
+    """Test-side node: joint states, planned trajectories, diagnostics, services, targets."""
+
+    def __init__(self, harness):
+        self.node = harness.node("arm_probe")
+        self.joints: list[np.ndarray] = []
+        self.planned: list[JointTrajectory] = []
+        self.diagnostics: list[tuple[str, int, str]] = []
+        self.node.create_subscription(JointState, "/joint_states", self._on_joints, 50)
+        self.node.create_subscription(JointTrajectory, "/driver_node/planned_trajectory",
+                                      self.planned.append, 10)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
+        self.pregrasp = self.node.create_publisher(PoseStamped, "/mka/grasp/pregrasp_pose", 10)
+        self.wrist = self.node.create_publisher(PoseStamped, "/mka/grasp/wrist_pose", 10)
+        self.command = self.node.create_publisher(JointTrajectory, JOINT_TRAJECTORY_TOPIC, 10)
+        self.enable = self.node.create_client(SetBool, "/driver_node/enable_motion")
+        self.stop = self.node.create_client(Trigger, "/driver_node/stop")
+
+    def _on_joints(self, msg: JointState) -> None:
+        order = [list(msg.name).index(name) for name in UR_JOINTS]
+        self.joints.append(np.asarray(msg.position)[order])
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            self.diagnostics.append((status.name, status.level, status.message))
+
+    def said(self, node: str, text: str) -> bool:
+        return any(node in name and text in message for name, _, message in self.diagnostics)
+
+    def send_targets(self, grasp: np.ndarray, retreat: float = 0.06) -> None:
+        pregrasp = grasp.copy()
+        pregrasp[2, 3] += retreat
+        stamp = self.node.get_clock().now().to_msg()
+        self.pregrasp.publish(make_pose_stamped(pregrasp, "base_link", stamp))
+        time.sleep(0.05)
+        self.wrist.publish(make_pose_stamped(grasp, "base_link", stamp))
+
+    def call(self, client, request):
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(request)
+        assert wait_for(future.done, 10.0)
+        return future.result()
+
+
+@pytest.fixture(scope="module")
+def model():
+    return Ur5Model()
+
+
+def grasp_target(model, shift):
+    target = model.fk_flange(HOME)
+    target[:3, 3] += shift
+    return target
+
+
+def test_disarmed_armed_and_stop(model):
+    with ros_harness() as harness, run_node("mka_ur5_inspire", "fake_arm_node"), \
+            run_node("mka_ur5_inspire", "driver_node", FAST):
+        probe = Probe(harness)
+        assert wait_for(lambda: len(probe.joints) > 10, 20.0), "no /joint_states from fake arm"
+        assert wait_for(lambda: probe.wrist.get_subscription_count() > 0, 20.0)
+
+        # disarmed: a plan is published, nothing moves
+        grasp = grasp_target(model, (0.05, -0.08, -0.06))
+        probe.send_targets(grasp)
+        assert wait_for(lambda: bool(probe.planned), 15.0), "no planned trajectory"
+        assert wait_for(lambda: probe.said("driver_node", "disarmed, not executing"), 5.0)
+        time.sleep(0.5)
+        np.testing.assert_allclose(probe.joints[-1], HOME, atol=1e-9)
+
+        # armed: the arm reaches the lift pose above the grasp
+        assert probe.call(probe.enable, SetBool.Request(data=True)).success
+        probe.send_targets(grasp)
+        lifted = grasp.copy()
+        lifted[2, 3] += 0.10
+
+        def at_lift() -> bool:
+            return np.linalg.norm(model.fk_flange(probe.joints[-1])[:3, 3] - lifted[:3, 3]) < 1e-3
+        assert wait_for(at_lift, 30.0), "arm never reached the lift pose"
+        assert wait_for(lambda: probe.said("driver_node", "done_holding"), 5.0)
+
+        # stop mid-motion halts the arm
+        far = grasp_target(model, (0.15, 0.2, -0.05))
+        probe.send_targets(far)
+        assert wait_for(lambda: probe.said("driver_node", "approaching_pregrasp"), 10.0)
+        time.sleep(0.4)
+        assert probe.call(probe.stop, Trigger.Request()).success
+        time.sleep(0.3)
+        halted = probe.joints[-1].copy()
+        time.sleep(0.5)
+        np.testing.assert_allclose(probe.joints[-1], halted, atol=1e-6)
+        assert np.linalg.norm(model.fk_flange(halted)[:3, 3] - far[:3, 3]) > 0.02
+        assert wait_for(lambda: probe.said("driver_node", "stopped"), 5.0)
+
+        # the fake arm rejects a trajectory whose first point is at t = 0
+        bad = JointTrajectory(joint_names=list(UR_JOINTS),
+                              points=[JointTrajectoryPoint(positions=halted.tolist(),
+                                                           velocities=[0.0] * 6)])
+        probe.command.publish(bad)
+        assert wait_for(lambda: probe.said("fake_arm_node", "first_point_time"), 5.0)
+
+
+def test_stale_joint_states_are_refused(model):
+    with ros_harness() as harness, run_node("mka_ur5_inspire", "driver_node", FAST):
+        probe = Probe(harness)
+        joints = harness.node("stale_joints").create_publisher(JointState, "/joint_states", 10)
+        assert wait_for(lambda: probe.wrist.get_subscription_count() > 0, 20.0)
+        assert wait_for(lambda: joints.get_subscription_count() > 0, 10.0)
+        joints.publish(JointState(name=list(UR_JOINTS), position=HOME.tolist()))
+        assert probe.call(probe.enable, SetBool.Request(data=True)).success
+        time.sleep(1.0)  # older than sequence.state_timeout_s (0.5 s)
+        probe.send_targets(grasp_target(model, (0.05, -0.08, -0.06)))
+        assert wait_for(lambda: probe.said("driver_node", "stale"), 10.0)
+        assert not probe.planned
