@@ -7,9 +7,11 @@ single-byte commands) pack two bytes per register, low byte first.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 from pymodbus.client import ModbusTcpClient
 from pymodbus.exceptions import ModbusException
+from pymodbus.pdu import ModbusPDU
 
 from .bus import BusWorker, TransportError
 from .registers import Register
@@ -69,18 +71,19 @@ class ModbusTransport:
     def close(self) -> None:
         self._worker.close(self._client.close)
 
-    def _retry(self, register: Register, request):
+    def _retry(self, register: Register, request: Callable[[], ModbusPDU]) -> ModbusPDU:
+        """Run ``request`` up to ``1 + retries`` times, reconnecting after failures."""
         settings = self.settings
-        last = "timeout"
+        reason, detail = "timeout", "no reply"
         for _ in range(settings.retries + 1):
             try:
                 if not self._client.connected and not self._client.connect():
-                    last = f"connect (cannot reach {settings.host}:{settings.port})"
+                    reason, detail = "connect", f"cannot reach {settings.host}:{settings.port}"
                     self.failed_attempts += 1
                     continue
                 response = request()
             except ModbusException as error:
-                last = f"io_error ({error})"
+                reason, detail = "io_error", str(error)
                 self._client.close()
                 self.failed_attempts += 1
                 continue
@@ -89,6 +92,6 @@ class ModbusTransport:
                                      f"{register.name} ({register.address}): {response}")
             self.transactions += 1
             return response
-        raise TransportError(last.split(" ", 1)[0], f"no reply from {settings.host}:{settings.port} "
-                             f"unit {settings.hand_id} for {register.name} after "
-                             f"{settings.retries + 1} attempts; last: {last}")
+        raise TransportError(reason, f"no reply from {settings.host}:{settings.port} unit "
+                             f"{settings.hand_id} for {register.name} after {settings.retries + 1} "
+                             f"attempts; last: {detail}")

@@ -67,12 +67,12 @@ class SerialTransport:
 
     def _transact(self, request: bytes, cmd: int, register: Register, reply_data: int) -> Frame:
         settings = self.settings
-        last = "timeout"
+        reason, detail = "timeout", f"no reply within {settings.timeout_s} s"
         for _ in range(settings.retries + 1):
             try:
                 frame = self._attempt(request, cmd, register, reply_data)
             except ProtocolError as error:
-                last = f"{error.reason} ({error.detail})"
+                reason, detail = error.reason, error.detail
                 self.failed_attempts += 1
                 continue
             except (serial.SerialException, OSError) as error:
@@ -80,13 +80,11 @@ class SerialTransport:
             if frame is not None:
                 self.transactions += 1
                 return frame
-            last = "timeout"
+            reason, detail = "timeout", f"no reply within {settings.timeout_s} s"
             self.failed_attempts += 1
-        reason = last.split(" ", 1)[0]
-        if reason == "nack":
-            raise TransportError("nack", f"hand {settings.hand_id} refused the write to {register.name}")
         raise TransportError(reason, f"no valid reply from hand {settings.hand_id} for {register.name} "
-                                     f"({register.address}) after {settings.retries + 1} attempts; last: {last}")
+                                     f"({register.address}) after {settings.retries + 1} attempts; "
+                                     f"last: {detail}")
 
     def _attempt(self, request: bytes, cmd: int, register: Register, reply_data: int) -> Frame | None:
         """One request; the matching reply, ``None`` on timeout, ``ProtocolError`` on a bad reply."""

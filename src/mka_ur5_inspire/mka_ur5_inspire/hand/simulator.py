@@ -205,27 +205,31 @@ class VirtualHand:
     def _block(self, register: Register) -> bytes:
         with self._lock:
             self._advance()
-            fingers = self._fingers
-            live = {
-                "ANGLE_ACT": [round(f.angle) for f in fingers],
-                "POS_ACT": [round(f.angle) for f in fingers],
-                "FORCE_ACT": [round(self.config.contact_stiffness * f.pressed) for f in fingers],
-                "CURRENT": [round(self.config.contact_stiffness * f.pressed / 2) for f in fingers],
-                "ERROR": [f.error for f in fingers],
-                "STATUS": [f.status for f in fingers],
-                "TEMP": [self.config.temperature_c] * ACTUATOR_COUNT,
-                "ANGLE_SET": [f.target for f in fingers],
-                "SPEED_SET": [f.speed for f in fingers],
-                "FORCE_SET": [f.force_limit for f in fingers],
-            }
-            if register.name in live:
-                return pack_values(live[register.name], register.width, register.signed)
-            return self._stored[register.name]
+            return self._current_bytes(register)
+
+    def _current_bytes(self, register: Register) -> bytes:
+        """The register's bytes now: live state for measured and set-point registers."""
+        fingers, stiffness = self._fingers, self.config.contact_stiffness
+        live = {
+            "ANGLE_ACT": lambda: [round(f.angle) for f in fingers],
+            "POS_ACT": lambda: [round(f.angle) for f in fingers],
+            "FORCE_ACT": lambda: [round(stiffness * f.pressed) for f in fingers],
+            "CURRENT": lambda: [round(stiffness * f.pressed / 2) for f in fingers],
+            "ERROR": lambda: [f.error for f in fingers],
+            "STATUS": lambda: [f.status for f in fingers],
+            "TEMP": lambda: [self.config.temperature_c] * ACTUATOR_COUNT,
+            "ANGLE_SET": lambda: [f.target for f in fingers],
+            "SPEED_SET": lambda: [f.speed for f in fingers],
+            "FORCE_SET": lambda: [f.force_limit for f in fingers],
+        }
+        if register.name in live:
+            return pack_values(live[register.name](), register.width, register.signed)
+        return self._stored[register.name]
 
     def _write(self, register: Register, offset: int, data: bytes) -> bool:
         with self._lock:
             self._advance()
-            block = bytearray(self._block_unlocked_stored(register))
+            block = bytearray(self._current_bytes(register))
             block[offset:offset + len(data)] = data
             values = unpack_values(bytes(block), register.width, register.signed)
             fingers = self._fingers
@@ -254,14 +258,6 @@ class VirtualHand:
                 return True
             self._stored[register.name] = bytes(block)
             return True
-
-    def _block_unlocked_stored(self, register: Register) -> bytes:
-        fingers = self._fingers
-        current = {"ANGLE_SET": [f.target for f in fingers], "SPEED_SET": [f.speed for f in fingers],
-                   "FORCE_SET": [f.force_limit for f in fingers]}
-        if register.name in current:
-            return pack_values(current[register.name], register.width, register.signed)
-        return self._stored[register.name]
 
     def _advance(self) -> None:
         now = self._clock()
