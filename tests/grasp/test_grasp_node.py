@@ -10,7 +10,6 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped
 from rclpy.duration import Duration
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -47,9 +46,8 @@ class Cell:
         self.lock = threading.Lock()
         self.received = defaultdict(list)
         self.diagnostics = []
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.task = self.node.create_publisher(String, "/mka/task", latched)
+        # A plain volatile publisher, as `ros2 topic pub` creates: grasp_node must accept it.
+        self.task = self.node.create_publisher(String, "/mka/task", 10)
         self.keypoints = self.node.create_publisher(PoseArray, "/mka/keypoints", 10)
         for topic, kind in OUTPUTS.items():
             self.node.create_subscription(kind, topic, self._keeper(topic), 10)
@@ -105,6 +103,7 @@ def cell():
     with ros_harness() as harness, run_node("mka_grasp", "grasp_node", args) as process:
         tester = Cell(harness)
         assert wait_for(lambda: tester.keypoints.get_subscription_count() > 0
+                        and tester.task.get_subscription_count() > 0
                         and all(tester.node.count_publishers(t) > 0 for t in OUTPUTS), 20.0), \
             "grasp_node did not come up"
         yield tester

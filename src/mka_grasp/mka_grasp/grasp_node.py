@@ -13,14 +13,13 @@ import rclpy
 from geometry_msgs.msg import PoseArray, PoseStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from mka_msgs_py import contract
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, declare_config
+from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, declare_config, task_qos
 from mka_msgs_py.poses import make_pose_stamped, pose_array_to_keypoints
 from mka_msgs_py.tasks import Task
 
@@ -85,9 +84,7 @@ class GraspNode(Node):
         self._closed = publish(JointState, self.config.hand_command_topic, 10)
         self._preshape = publish(JointState, self.config.hand_preshape_topic, 10)
         self._markers = publish(MarkerArray, self.config.markers_topic, 10)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.create_subscription(String, self.config.task_topic, self._on_task, latched)
+        self.create_subscription(String, self.config.task_topic, self._on_task, task_qos())
         self.create_subscription(PoseArray, self.config.keypoints_topic, self._on_keypoints, 10)
         self.diagnostics.report(WARN, "waiting for a task", self._counts())
 

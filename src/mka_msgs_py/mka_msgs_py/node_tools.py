@@ -24,6 +24,16 @@ def camera_qos(depth: int = 5) -> QoSProfile:
                       depth=depth, durability=DurabilityPolicy.VOLATILE)
 
 
+def task_qos() -> QoSProfile:
+    """QoS for ``/mka/task``: reliable and volatile, so it matches any publisher.
+
+    A transient-local subscription would refuse the volatile publishers that
+    ``ros2 topic pub`` and most task planners create.
+    """
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                      depth=10, durability=DurabilityPolicy.VOLATILE)
+
+
 def stamp_to_sec(stamp: Any) -> float:
     """``builtin_interfaces/Time`` -> seconds."""
     return float(stamp.sec) + float(stamp.nanosec) * 1e-9
