@@ -25,6 +25,7 @@ class RosHarness:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self._nodes: list[Node] = []
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
@@ -33,17 +34,17 @@ class RosHarness:
             self.executor.spin()
 
     def node(self, name: str, **kwargs) -> Node:
-        created = rclpy.create_node(name, context=self.context, **kwargs)
-        self.executor.add_node(created)
-        return created
+        return self.add(rclpy.create_node(name, context=self.context, **kwargs))
 
     def add(self, node: Node) -> Node:
+        """Spin ``node`` (created with ``context=harness.context``); destroyed on close."""
+        self._nodes.append(node)
         self.executor.add_node(node)
         return node
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=2.0)
-        for node in list(self.executor.get_nodes()):
+        for node in self._nodes:
             node.destroy_node()
         rclpy.shutdown(context=self.context)
         self._thread.join(timeout=2.0)
