@@ -20,7 +20,7 @@ import torch
 
 from mka_msgs_py.calibration import CellCalibration, load_calibration
 from mka_msgs_py.camera_info import Intrinsics
-from mka_msgs_py.contract import BASE_FRAME
+from mka_msgs_py.contract import BASE_FRAME, KEYPOINT_ROLES
 from mka_msgs_py.images import depth_to_metres
 from mka_msgs_py.tasks import Task, parse_task
 
@@ -161,6 +161,9 @@ class KeypointPredictor:
                              f"{self.calibration.camera_frame!r}")
         self.model = model if model is not None else self._load_model()
         self.model.to(c.device).eval()
+        if tuple(self.model.config.roles) != KEYPOINT_ROLES:
+            raise ValueError(f"model roles {self.model.config.roles} differ from the contract "
+                             f"order {KEYPOINT_ROLES}")
         depth_source = DepthMaskSource(depth_masks or DepthMaskConfig(
             num_regions=self.model.config.candidates.num_regions))
         self.mask_source: MaskSource = depth_source

@@ -1,0 +1,63 @@
+# keypoint_node parameters (ROS format). Units: seconds, metres, pixels, ratios of the
+# image area. The hand-eye extrinsic comes from `calibration` (config/cell_calibration.yaml).
+keypoint_node:
+  ros__parameters:
+    # topics (RealSense realsense-ros 4.x defaults, aligned depth)
+    color_topic: /camera/camera/color/image_raw
+    depth_topic: /camera/camera/aligned_depth_to_color/image_raw
+    camera_info_topic: /camera/camera/color/camera_info
+    task_topic: /mka/task
+    keypoints_topic: /mka/keypoints
+    debug_image_topic: /mka/keypoints/debug
+    markers_topic: /mka/markers
+    # pairing and triggering
+    pair_tolerance_s: 0.02
+    info_any_stamp: false
+    max_frame_age_s: 2.0
+    buffer_size: 4
+    continuous: false
+    max_rate_hz: 1.0
+    # model: a CMKA checkpoint (fixes backbone and image size); empty = UNTRAINED model
+    # built from `backbone`/`image_size` (loud warning, demos only)
+    checkpoint: ""
+    backbone_weights: ""          # local DINOv2 ViT-S/14 or ViT-B/14 weights (timm or original layout)
+    backbone: vit_small_patch14_dinov2
+    image_size: 448               # multiple of 14
+    device: cpu                   # cpu or cuda
+    num_threads: 0                # torch CPU threads, 0 = torch default
+    mask_source: depth            # depth (CPU default) or sam
+    crop_to_object: true
+    crop_margin: 0.15
+    depth_on_object_only: true
+    output_frame: base_link       # base_link (via the extrinsic) or camera_color_optical_frame
+    calibration: cell_calibration.yaml
+    depth_masks:
+      num_regions: 3
+      stride: 4
+      ransac_iterations: 150
+      plane_threshold_m: 0.008
+      min_height_m: 0.012
+      max_height_m: 0.4
+      min_depth_m: 0.1
+      max_depth_m: 3.0
+      open_kernel_px: 3
+      close_kernel_px: 5
+      min_area_ratio: 0.002
+      max_area_ratio: 0.4
+      selection: center           # center (blob nearest the image centre) or nearest (to the camera)
+      seed: 0
+    sam:
+      model_type: vit_b           # vit_b, vit_l or vit_h
+      checkpoint: ""              # local sam_vit_*.pth
+      device: cpu
+      num_regions: 3
+      max_attempts: 3
+      min_area_ratio: 0.002
+      max_area_ratio: 0.4
+      use_box: true
+      prompt_spacing_px: 15
+    lifting:
+      window_px: 4
+      min_valid_fraction: 0.25
+      min_depth_m: 0.1
+      max_depth_m: 5.0
