@@ -162,6 +162,7 @@ def add_hand(spec: mujoco.MjSpec, flange: mujoco.MjsBody, calibration: CellCalib
                    g.thumb_close, g, skin)
     for body in (b for b in spec.bodies if b.name.endswith(("_proximal", "_distal", "_base"))):
         body.gravcomp = 1.0
+        spec.add_exclude(bodyname1="hand", bodyname2=body.name)
     joints = {name: f"{name}_proximal_joint" for name in FINGERS}
     joints.update(thumb_bend="thumb_proximal_joint", thumb_rotation="thumb_rotation_joint")
     upper = units_to_angles([0] * len(HAND_ACTUATORS), g)

@@ -92,6 +92,7 @@ class SimScene:
 
 def _add_environment(spec: mujoco.MjSpec, config: SceneConfig) -> None:
     spec.option.timestep = config.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # stiff servos, damped implicitly
     spec.visual.global_.offwidth = max(config.camera.width, 640)
     spec.visual.global_.offheight = max(config.camera.height, 480)
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
