@@ -2,7 +2,8 @@
 
 Subscribes the pre-grasp and wrist (flange) targets (geometry_msgs/PoseStamped in
 ``base_frame``), the closed hand gesture and the pre-shape (sensor_msgs/JointState,
-HAND_ACTUATORS, 0..1000) and, through the ``ros_ur_driver`` backend, ``/joint_states``.
+HAND_ACTUATORS, 0..1000; the hand is driven when ``hand.enabled``, with the
+HandConfig fields as ``hand.<field>``) and, through the ``ros_ur_driver`` backend, ``/joint_states``.
 Each wrist pose (with a pre-grasp pose stamped within ``pose_pair_tolerance_s``) is
 planned at once and the plan published on ``~/planned_trajectory``. It is executed only
 when motion is enabled (``~/enable_motion``, std_srvs/SetBool; disarmed at start) and
@@ -48,8 +49,7 @@ class DriverConfig:
 
     ``backend``: ``ros_ur_driver`` | ``sim`` | ``rtde`` (or any registered name); its own
     parameters are ``<backend>.<field>``. ``motion_enabled``: armed at start (keep false).
-    ``dry_run``: plan and publish only, never execute. ``hand_enabled``: drive the hand
-    (parameters ``hand.<field>`` of HandConfig). ``pose_pair_tolerance_s``: max stamp
+    ``dry_run``: plan and publish only, never execute. ``pose_pair_tolerance_s``: max stamp
     difference between the pre-grasp and the wrist pose, s. ``base_frame``: required
     header frame of the targets.
     """
@@ -57,7 +57,6 @@ class DriverConfig:
     backend: str = ROS_BACKEND
     motion_enabled: bool = False
     dry_run: bool = False
-    hand_enabled: bool = False
     pregrasp_topic: str = PREGRASP_POSE_TOPIC
     wrist_pose_topic: str = WRIST_POSE_TOPIC
     hand_command_topic: str = HAND_COMMAND_TOPIC
@@ -85,7 +84,8 @@ class DriverNode(Node):
         self._gestures: dict[str, tuple[int, ...]] = {}
         self._worker: threading.Thread | None = None
         self.backend = self._make_backend()
-        self.hand = self._open_hand() if self.config.hand_enabled else None
+        self.hand_enabled = bool(self.declare_parameter("hand.enabled", False).value)
+        self.hand = self._open_hand() if self.hand_enabled else None
         self.sequence = GraspSequence(self.backend, self.hand, UR_JOINTS, self.sequence_config,
                                       on_phase=self._on_phase)
         self._planned = self.create_publisher(JointTrajectory,
@@ -193,7 +193,7 @@ class DriverNode(Node):
             self.diagnostics.report(OK, f"planned ({reason}, not executing)",
                                     self._status(**summary))
             return
-        if self.config.hand_enabled and (self.hand is None or "close" not in self._gestures):
+        if self.hand_enabled and (self.hand is None or "close" not in self._gestures):
             self.diagnostics.report(ERROR, "grasp refused: hand enabled but no hand or no closed "
                                            "gesture received", self._status())
             return

@@ -1,0 +1,153 @@
+"""Backend factory, rtde streaming against a fake ur_rtde, joint-state replay from a bag."""
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from mka_msgs_py.contract import UR_JOINTS
+from mka_ur5_inspire.arm import backend as backend_module
+from mka_ur5_inspire.arm.backend import (ArmBackend, BackendError, backend_class, create_backend,
+                                         register_backend)
+from mka_ur5_inspire.arm.joint_state_replay import ReplayError, load_joint_states
+from mka_ur5_inspire.arm.planner import GraspPlanner
+from mka_ur5_inspire.arm.robot_model import Ur5Model
+from mka_ur5_inspire.arm.rtde_backend import RtdeBackend
+from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS, SimBackend
+
+HOME = np.array(HOME_POSITIONS)
+
+
+@pytest.fixture(scope="module")
+def segment():
+    return GraspPlanner(Ur5Model()).segment(HOME, HOME + np.array([0.1, 0, 0, 0, 0, 0.1]))
+
+
+def test_factory_builds_by_name_and_names_unknown_backends(monkeypatch):
+    monkeypatch.setattr(backend_module, "BACKENDS", dict(backend_module.BACKENDS))
+    assert isinstance(create_backend("sim"), SimBackend)
+    assert issubclass(backend_class("rtde"), ArmBackend)
+    with pytest.raises(BackendError, match="unknown arm backend 'nope'"):
+        create_backend("nope")
+    register_backend("sim_alias", "mka_ur5_inspire.arm.sim_backend:SimBackend")
+    assert backend_class("sim_alias") is SimBackend
+    with pytest.raises(ValueError, match="module:Class"):
+        register_backend("bad", "no_colon")
+
+
+def test_sim_backend_follows_the_trajectory_in_time(segment):
+    now = [0.0]
+    backend = SimBackend(clock=lambda: now[0])
+    with pytest.raises(BackendError, match="not connected"):
+        backend.state()
+    backend.connect()
+    backend.execute(segment)
+    now[0] = segment.duration / 2
+    middle = backend.state()
+    assert middle.active
+    np.testing.assert_allclose(middle.positions, segment.sample(segment.duration / 2)[0])
+    now[0] = segment.duration + 0.1
+    end = backend.state()
+    assert not end.active
+    np.testing.assert_allclose(end.positions, segment.final_positions)
+
+
+class FakeControl:
+    def __init__(self, fail_at: int | None = None):
+        self.targets, self.stops, self.fail_at = [], [], fail_at
+
+    def initPeriod(self):
+        return time.monotonic()
+
+    def servoJ(self, q, speed, acceleration, dt, lookahead, gain):
+        if self.fail_at is not None and len(self.targets) == self.fail_at:
+            raise RuntimeError("RTDE control script not running")
+        self.targets.append(q)
+
+    def waitPeriod(self, started):
+        pass
+
+    def servoStop(self):
+        pass
+
+    def stopJ(self, deceleration):
+        self.stops.append(deceleration)
+
+
+class FakeReceive:
+    def getActualQ(self):
+        return list(HOME)
+
+    def getActualQd(self):
+        return [0.0] * 6
+
+
+def test_rtde_streams_every_sample_with_servoj(segment):
+    control = FakeControl()
+    backend = RtdeBackend(interfaces=(control, FakeReceive()))
+    backend.connect()
+    backend.execute(segment)
+    backend._thread.join(timeout=5.0)
+    assert len(control.targets) == len(segment.times)
+    np.testing.assert_allclose(control.targets[-1], segment.final_positions)
+    np.testing.assert_allclose(backend.state().positions, HOME)
+
+
+def test_rtde_fault_triggers_stopj(segment):
+    control = FakeControl(fail_at=3)
+    backend = RtdeBackend(interfaces=(control, FakeReceive()))
+    backend.connect()
+    backend.execute(segment)
+    backend._thread.join(timeout=5.0)
+    assert control.stops and "servoJ streaming failed" in backend.last_fault
+
+
+def test_rtde_refuses_a_trajectory_at_the_wrong_rate(segment):
+    backend = RtdeBackend(RtdeBackend.Config(control_rate_hz=500.0),
+                          interfaces=(FakeControl(), FakeReceive()))
+    backend.connect()
+    with pytest.raises(BackendError, match="500"):
+        backend.execute(segment)
+
+
+def test_rtde_without_ur_rtde_is_a_clear_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "rtde_control", None)
+    with pytest.raises(BackendError, match="ur_rtde"):
+        RtdeBackend().connect()
+
+
+def write_joint_bag(path, count=5, names=UR_JOINTS):
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    JointState = typestore.types["sensor_msgs/msg/JointState"]
+    Header = typestore.types["std_msgs/msg/Header"]
+    Time = typestore.types["builtin_interfaces/msg/Time"]
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        connection = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState",
+                                           typestore=typestore)
+        for index in range(count):
+            msg = JointState(header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
+                             name=list(names), position=np.full(len(names), 0.1 * index),
+                             velocity=np.zeros(len(names)), effort=np.zeros(0))
+            writer.write(connection, 1_000_000_000 + index * 8_000_000,
+                         typestore.serialize_cdr(msg, "sensor_msgs/msg/JointState"))
+
+
+def test_joint_state_recording_is_loaded_in_order(tmp_path):
+    write_joint_bag(tmp_path / "bag")
+    recording = load_joint_states(tmp_path / "bag", "/joint_states", UR_JOINTS)
+    np.testing.assert_allclose(recording.times, np.arange(5) * 0.008)
+    np.testing.assert_allclose(recording.positions[:, 0], np.arange(5) * 0.1)
+    assert recording.index_at(0.017) == 2
+    assert recording.index_at(0.032 + 0.017, loop=True) == 2
+
+
+def test_recording_without_the_ur_joints_is_rejected(tmp_path):
+    write_joint_bag(tmp_path / "bag", names=("a", "b"))
+    with pytest.raises(ReplayError, match="lacks"):
+        load_joint_states(tmp_path / "bag", "/joint_states", UR_JOINTS)
+    with pytest.raises(ReplayError):
+        load_joint_states(tmp_path / "bag", "/other", UR_JOINTS)

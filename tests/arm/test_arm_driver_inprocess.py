@@ -1,0 +1,94 @@
+"""driver_node in-process on the sim backend with the byte-level virtual hand, and the
+shipped parameter files load into both arm nodes."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from mka_msgs_py.contract import HAND_ACTUATORS
+from mka_msgs_py.poses import make_pose_stamped
+from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
+from mka_ur5_inspire.driver_node import DriverNode
+from mka_ur5_inspire.fake_arm_node import FakeArmNode
+from ros_harness import ros_harness, wait_for
+
+pytestmark = pytest.mark.ros
+
+CONFIG = Path(__file__).resolve().parents[2] / "config"
+HOME = np.array(HOME_POSITIONS)
+PRESHAPE = (1000, 1000, 1000, 1000, 700, 300)
+CLOSED = (100, 100, 100, 200, 500, 300)
+
+
+def _file_parameters(name: str, node: str) -> list[Parameter]:
+    def flatten(prefix, value):
+        if isinstance(value, dict):
+            for key, inner in value.items():
+                yield from flatten(f"{prefix}{key}.", inner)
+        else:
+            yield Parameter(prefix[:-1], value=value)
+    data = yaml.safe_load((CONFIG / name).read_text())[node]["ros__parameters"]
+    return list(flatten("", data))
+
+
+def test_parameter_files_load_into_the_nodes():
+    with ros_harness() as harness:
+        overrides = _file_parameters("driver.yaml", "driver_node")
+        overrides.append(Parameter("hand.enabled", value=False))
+        driver = DriverNode(context=harness.context, parameter_overrides=overrides)
+        assert driver.config.backend == "ros_ur_driver" and not driver.armed
+        assert driver.planner.limits.speed_scale == 0.5
+        driver.destroy_node()
+        fake = FakeArmNode(context=harness.context,
+                           parameter_overrides=_file_parameters("fake_arm.yaml", "fake_arm_node"))
+        assert fake.config.publish_rate_hz == 125.0
+        fake.destroy_node()
+
+
+def test_grasp_with_sim_backend_and_virtual_hand():
+    overrides = [Parameter("backend", value="sim"), Parameter("motion_enabled", value=True),
+                 Parameter("hand.enabled", value=True), Parameter("hand.transport", value="sim"),
+                 Parameter("limits.speed_scale", value=1.0),
+                 Parameter("limits.max_acceleration", value=[6.0] * 6),
+                 Parameter("limits.max_jerk", value=[60.0] * 6)]
+    with ros_harness() as harness:
+        driver = harness.add(DriverNode(context=harness.context, parameter_overrides=overrides))
+        probe = harness.node("hand_probe")
+        messages: list[str] = []
+        probe.create_subscription(DiagnosticArray, "/diagnostics",
+                                  lambda msg: messages.extend(s.message for s in msg.status), 50)
+        gestures = {topic: probe.create_publisher(JointState, topic, 10)
+                    for topic in ("/mka/grasp/hand_preshape", "/mka/grasp/hand_command")}
+        pregrasp_pub = probe.create_publisher(PoseStamped, "/mka/grasp/pregrasp_pose", 10)
+        wrist_pub = probe.create_publisher(PoseStamped, "/mka/grasp/wrist_pose", 10)
+        assert wait_for(lambda: wrist_pub.get_subscription_count() > 0, 10.0)
+        for topic, values in (("/mka/grasp/hand_preshape", PRESHAPE),
+                              ("/mka/grasp/hand_command", CLOSED)):
+            gestures[topic].publish(JointState(name=list(HAND_ACTUATORS),
+                                               position=[float(v) for v in values]))
+        assert wait_for(lambda: len(driver._gestures) == 2, 5.0)
+        grasp = driver.planner.model.fk_flange(HOME)
+        grasp[:3, 3] += (0.03, -0.03, -0.04)
+        pregrasp = grasp.copy()
+        pregrasp[2, 3] += 0.04
+        stamp = probe.get_clock().now().to_msg()
+        pregrasp_pub.publish(make_pose_stamped(pregrasp, "base_link", stamp))
+        time.sleep(0.1)
+        wrist_pub.publish(make_pose_stamped(grasp, "base_link", stamp))
+        assert wait_for(lambda: any(m.startswith("done_holding") for m in messages), 30.0), messages
+        order = [m.split(":")[0] for m in messages if ":" in m]
+        phases = ["opening_hand", "preshaping_hand", "approaching_pregrasp",
+                  "descending_to_grasp", "closing_hand", "lifting", "done_holding"]
+        assert [p for p in order if p in phases] == phases
+        angles = driver.hand.read_angles()
+        assert all(abs(a - c) <= 15 for a, c in zip(angles, CLOSED))
+        lifted = driver.planner.model.fk_flange(driver.backend.state().positions)
+        np.testing.assert_allclose(lifted[:3, 3], grasp[:3, 3] + (0.0, 0.0, 0.1), atol=1e-6)
