@@ -46,9 +46,10 @@ build_workspace() {
   source .venv/bin/activate
   colcon build --symlink-install --base-paths src --event-handlers console_direct- console_start_end+
 }
-# symlink-install links sources, so only packaging files and data file lists matter.
+# symlink-install links sources, so only packaging files and the list of data files
+# (anything that is not Python: config, launch, resource markers, sim assets) matter.
 mapfile -t pkg_files < <(find src -maxdepth 2 \( -name setup.py -o -name setup.cfg -o -name package.xml \) | sort)
-data_list=$(find config src/*/launch src/*/resource -type f 2>/dev/null | sort || true)
+data_list=$(find config src -type f ! -name '*.py' ! -name '*.pyc' ! -name setup.cfg ! -name package.xml | sort)
 stamped "$(printf '%s\n%s' "$(digest "${pkg_files[@]}")" "$data_list" | sha256sum | cut -d' ' -f1)" \
   workspace build_workspace
 

@@ -41,10 +41,15 @@ class RecordingWriter:
     def write(self, topic: str, message: Any, time_ns: int) -> None:
         """Append ``message`` on ``topic`` with log time ``time_ns`` (ns since the epoch)."""
         msgtype = message.__msgtype__
+        self.write_cdr(topic, msgtype, TYPESTORE.serialize_cdr(message, msgtype), time_ns)
+
+    def write_cdr(self, topic: str, msgtype: str, data: bytes, time_ns: int) -> None:
+        """Append already CDR-serialised ``data`` (e.g. an rclpy raw subscription's bytes)
+        of type ``msgtype`` (``sensor_msgs/msg/Image``) on ``topic``."""
         connection = self._connections.get(topic)
         if connection is None:
             connection = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
             self._connections[topic] = connection
         elif connection.msgtype != msgtype:
             raise RecordingError(f"topic {topic} holds {connection.msgtype}, cannot add {msgtype}")
-        self._writer.write(connection, int(time_ns), TYPESTORE.serialize_cdr(message, msgtype))
+        self._writer.write(connection, int(time_ns), bytes(data))
