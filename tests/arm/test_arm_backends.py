@@ -6,8 +6,6 @@ import time
 
 import numpy as np
 import pytest
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
 
 from mka_msgs_py.contract import UR_JOINTS
 from mka_ur5_inspire.arm import backend as backend_module
@@ -18,6 +16,8 @@ from mka_ur5_inspire.arm.planner import GraspPlanner
 from mka_ur5_inspire.arm.robot_model import Ur5Model
 from mka_ur5_inspire.arm.rtde_backend import RtdeBackend
 from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS, SimBackend
+
+from arm_helpers import write_joint_bag
 
 HOME = np.array(HOME_POSITIONS)
 
@@ -118,22 +118,6 @@ def test_rtde_without_ur_rtde_is_a_clear_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "rtde_control", None)
     with pytest.raises(BackendError, match="ur_rtde"):
         RtdeBackend().connect()
-
-
-def write_joint_bag(path, count=5, names=UR_JOINTS):
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    JointState = typestore.types["sensor_msgs/msg/JointState"]
-    Header = typestore.types["std_msgs/msg/Header"]
-    Time = typestore.types["builtin_interfaces/msg/Time"]
-    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-        connection = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState",
-                                           typestore=typestore)
-        for index in range(count):
-            msg = JointState(header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
-                             name=list(names), position=np.full(len(names), 0.1 * index),
-                             velocity=np.zeros(len(names)), effort=np.zeros(0))
-            writer.write(connection, 1_000_000_000 + index * 8_000_000,
-                         typestore.serialize_cdr(msg, "sensor_msgs/msg/JointState"))
 
 
 def test_joint_state_recording_is_loaded_in_order(tmp_path):

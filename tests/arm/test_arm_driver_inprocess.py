@@ -18,6 +18,7 @@ from mka_msgs_py.poses import make_pose_stamped
 from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
 from mka_ur5_inspire.driver_node import DriverNode
 from mka_ur5_inspire.fake_arm_node import FakeArmNode
+from arm_helpers import write_joint_bag
 from ros_harness import ros_harness, wait_for
 
 pytestmark = pytest.mark.ros
@@ -92,3 +93,46 @@ def test_grasp_with_sim_backend_and_virtual_hand():
         assert all(abs(a - c) <= 15 for a, c in zip(angles, CLOSED))
         lifted = driver.planner.model.fk_flange(driver.backend.state().positions)
         np.testing.assert_allclose(lifted[:3, 3], grasp[:3, 3] + (0.0, 0.0, 0.1), atol=1e-6)
+
+
+def test_dry_run_publishes_the_plan_and_never_moves():
+    from trajectory_msgs.msg import JointTrajectory
+
+    overrides = [Parameter("backend", value="sim"), Parameter("motion_enabled", value=True),
+                 Parameter("dry_run", value=True)]
+    with ros_harness() as harness:
+        driver = harness.add(DriverNode(context=harness.context, parameter_overrides=overrides))
+        probe = harness.node("dry_probe")
+        planned: list[JointTrajectory] = []
+        probe.create_subscription(JointTrajectory, "/driver_node/planned_trajectory",
+                                  planned.append, 10)
+        pregrasp_pub = probe.create_publisher(PoseStamped, "/mka/grasp/pregrasp_pose", 10)
+        wrist_pub = probe.create_publisher(PoseStamped, "/mka/grasp/wrist_pose", 10)
+        assert wait_for(lambda: wrist_pub.get_subscription_count() > 0, 10.0)
+        grasp = driver.planner.model.fk_flange(HOME)
+        grasp[:3, 3] += (0.03, -0.03, -0.04)
+        pregrasp = grasp.copy()
+        pregrasp[2, 3] += 0.04
+        stamp = probe.get_clock().now().to_msg()
+        pregrasp_pub.publish(make_pose_stamped(pregrasp, "base_link", stamp))
+        time.sleep(0.1)
+        wrist_pub.publish(make_pose_stamped(grasp, "base_link", stamp))
+        assert wait_for(lambda: bool(planned), 10.0)
+        points = planned[0].points
+        assert points[0].time_from_start.nanosec > 0 or points[0].time_from_start.sec > 0
+        assert all(v == 0.0 for v in points[-1].velocities)
+        time.sleep(0.3)
+        np.testing.assert_allclose(driver.backend.state().positions, HOME)
+
+
+def test_fake_arm_replays_a_recording(tmp_path):
+    write_joint_bag(tmp_path / "bag", count=5)
+    overrides = [Parameter("replay_bag", value=str(tmp_path / "bag")),
+                 Parameter("replay_loop", value=True)]
+    with ros_harness() as harness:
+        harness.add(FakeArmNode(context=harness.context, parameter_overrides=overrides))
+        seen: set[float] = set()
+        harness.node("replay_probe").create_subscription(
+            JointState, "/joint_states", lambda msg: seen.add(round(msg.position[0], 6)), 50)
+        assert wait_for(lambda: len(seen) >= 3, 10.0)
+        assert seen <= {round(0.1 * i, 6) for i in range(5)}

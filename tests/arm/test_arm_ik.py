@@ -11,7 +11,7 @@ from mka_ur5_inspire.arm.ik import (DH_A, IkConfig, IkJointLimits, IkUnreachable
 from mka_ur5_inspire.arm.limits import ArmLimits
 from mka_ur5_inspire.arm.robot_model import Ur5Model
 
-from arm_dh import dh_forward
+from arm_helpers import dh_forward
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from mka_msgs_py.poses import transform_points
 from mka_ur5_inspire.arm.robot_model import (RobotModelConfig, RobotModelError, Ur5Model,
                                              ur5_urdf_path)
 
-from arm_dh import dh_forward
+from arm_helpers import dh_forward
 
 
 @pytest.fixture(scope="module")

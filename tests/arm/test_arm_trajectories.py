@@ -141,3 +141,23 @@ def test_inconsistent_limits_are_config_errors():
         ArmLimits(max_velocity=(1.0,) * 5)
     with pytest.raises(LimitsConfigError):
         WorkspaceBox(min_xyz=(0, 0, 1), max_xyz=(1, 1, 0))
+
+
+def test_vectorised_sampling_matches_ruckig_at_time():
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    from mka_ur5_inspire.arm.planner import sample_ruckig
+
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        inp = InputParameter(6)
+        inp.current_position = rng.uniform(-1, 1, 6).tolist()
+        inp.current_velocity = rng.uniform(-0.3, 0.3, 6).tolist()
+        inp.target_position = rng.uniform(-1, 1, 6).tolist()
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.5] * 6, [2.0] * 6, [10.0] * 6
+        output = Trajectory(6)
+        Ruckig(6).calculate(inp, output)
+        times = np.linspace(0.001, output.duration + 0.05, 200)
+        reference = np.array([output.at_time(float(t)) for t in times])
+        for ours, theirs in zip(sample_ruckig(output, times), reference.transpose(1, 0, 2)):
+            np.testing.assert_allclose(ours, theirs, atol=1e-12)

@@ -24,6 +24,31 @@ from .trajectory import SampledTrajectory, concatenate
 from .trajectory_checks import TrajectoryRejected, check_joint_limits, check_workspace
 
 
+def sample_ruckig(output: Trajectory, times: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, velocities and accelerations ``(n, dof)`` of a Ruckig trajectory at ``times``.
+
+    Evaluates the 7-phase constant-jerk profiles of each joint in one vectorised pass;
+    profiles with a brake or pre-acceleration phase fall back to ``Trajectory.at_time``.
+    """
+    profiles = output.profiles[0]
+    if any(p.brake.duration > 0.0 or p.accel.duration > 0.0 for p in profiles):
+        samples = np.array([output.at_time(float(t)) for t in times])
+        return samples[:, 0], samples[:, 1], samples[:, 2]
+    columns = []
+    for profile in profiles:
+        starts = np.concatenate(([0.0], np.cumsum(profile.t)))
+        phase = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, 7)
+        dt = np.minimum(times, starts[-1]) - starts[phase]
+        jerk = np.append(profile.j, 0.0)[phase]
+        a0, v0, p0 = (np.asarray(profile.a)[phase], np.asarray(profile.v)[phase],
+                      np.asarray(profile.p)[phase])
+        columns.append((p0 + dt * (v0 + dt * (a0 / 2.0 + dt * jerk / 6.0)),
+                        v0 + dt * (a0 + dt * jerk / 2.0),
+                        a0 + dt * jerk))
+    return tuple(np.stack([column[k] for column in columns], axis=1) for k in range(3))
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
     """``control_rate_hz``: sample rate of the output (125 Hz UR5 CB3, 500 Hz UR5e).
@@ -103,8 +128,7 @@ class GraspPlanner:
         duration = max(output.duration, period)
         count = max(1, math.ceil(duration / period - 1e-9))
         times = np.minimum(np.arange(1, count + 1) * period, duration)
-        samples = np.array([output.at_time(t) for t in times])
-        positions, velocities, accelerations = samples[:, 0], samples[:, 1], samples[:, 2]
+        positions, velocities, accelerations = sample_ruckig(output, times)
         velocities[-1] = 0.0
         accelerations[-1] = 0.0
         trajectory = SampledTrajectory(tuple(self.model.joint_names), start, times, positions,
