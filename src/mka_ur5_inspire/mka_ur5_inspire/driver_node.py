@@ -31,7 +31,7 @@ from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, stamp_to
 from mka_msgs_py.poses import pose_to_matrix
 
 from .arm.backend import BackendError, backend_class
-from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig
+from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig, SequenceError
 from .arm.ik import IkConfig, IkError, Ur5Ik
 from .arm.limits import ArmLimits, WorkspaceBox
 from .arm.planner import GraspPlanner, PlannerConfig
@@ -183,7 +183,7 @@ class DriverNode(Node):
         try:
             state = self.sequence.fresh_state()
             plan = self.planner.plan_grasp(state.positions, self._pregrasp[1], grasp)
-        except (BackendError, IkError, TrajectoryRejected, RuntimeError) as error:
+        except (BackendError, IkError, SequenceError, TrajectoryRejected, ValueError) as error:
             self.diagnostics.report(ERROR, f"grasp refused: {error}", self._status())
             return
         self._planned.publish(trajectory_to_msg(plan.combined(), self.config.base_frame))

@@ -202,8 +202,3 @@ class Ur5Model:
         local = np.vstack((np.zeros((1, 3)), self.keypoints_in_flange))
         rotated = (poses[:, :3, :3].reshape(-1, 3) @ local.T).reshape(len(poses), 3, len(local))
         return rotated.transpose(0, 2, 1) + poses[:, None, :3, 3]
-
-    def within_limits(self, q, tolerance: float = 0.0) -> bool:
-        """True when every joint is inside its URDF position limits (+ ``tolerance`` rad)."""
-        q = self._joints(q)
-        return bool(np.all(q >= self.lower - tolerance) and np.all(q <= self.upper + tolerance))
