@@ -9,5 +9,4 @@ set +u
 COLCON_CURRENT_PREFIX="$_mka_root/install" source "$_mka_root/install/local_setup.sh"
 [[ -n "$_mka_nounset" ]] && set -u
 export MUJOCO_GL=${MUJOCO_GL:-egl}
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42}
 unset _mka_root _mka_nounset

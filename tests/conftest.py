@@ -1,9 +1,13 @@
-"""Shared pytest setup: every test process talks DDS on its own domain, on localhost only."""
+"""Shared pytest setup: every test process talks DDS on its own domain, on localhost only.
+
+The domain is always replaced (not defaulted) so that test runs never see each other's
+nodes, nor a cell running in the same shell.
+"""
 from __future__ import annotations
 
 import os
 import random
 
-os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ["ROS_DOMAIN_ID"] = str(random.Random(os.getpid()).randint(1, 101))
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("MUJOCO_GL", "egl")
