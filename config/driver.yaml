@@ -3,7 +3,7 @@
 # Array values must be written as floats (0.0, not 0): ROS parameters are typed.
 driver_node:
   ros__parameters:
-    backend: ros_ur_driver        # ros_ur_driver | sim | rtde (| mujoco once registered)
+    backend: ros_ur_driver        # ros_ur_driver | sim | rtde | mujoco
     motion_enabled: false         # armed at start; keep false, arm with ~/enable_motion
     dry_run: false                # true: plan and publish ~/planned_trajectory only
     pregrasp_topic: /mka/grasp/pregrasp_pose

@@ -39,6 +39,13 @@ def test_factory_builds_by_name_and_names_unknown_backends(monkeypatch):
         register_backend("bad", "no_colon")
 
 
+@pytest.mark.parametrize("name", sorted(backend_module.BACKENDS))
+def test_every_registered_backend_resolves_with_a_config(name):
+    cls = backend_class(name)
+    assert issubclass(cls, ArmBackend)
+    cls.Config()
+
+
 def test_sim_backend_follows_the_trajectory_in_time(segment):
     now = [0.0]
     backend = SimBackend(clock=lambda: now[0])

@@ -81,6 +81,7 @@ BACKENDS: dict[str, str] = {
     "sim": "mka_ur5_inspire.arm.sim_backend:SimBackend",
     "rtde": "mka_ur5_inspire.arm.rtde_backend:RtdeBackend",
     "ros_ur_driver": "mka_ur5_inspire.arm.ros.ur_driver_backend:RosUrDriverBackend",
+    "mujoco": "mka_ur5_inspire.sim.backend:MujocoBackend",
 }
 
 
