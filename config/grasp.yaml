@@ -19,7 +19,7 @@ grasp_node:
     # Frame ids of the calibration's base and camera frames; "" = as in the calibration.
     base_frame: ""
     camera_frame: ""
-    keypoint_timeout_s: 1.0      # reject keypoints whose stamp is further than this from now
+    keypoint_timeout_s: 3.0      # reject keypoints whose stamp (= image stamp) is older; CPU perception takes ~1 s
     marker_line_width_m: 0.005
     fit:
       max_residual_m: 0.02       # largest RMS residual per point of the hand-triangle fit

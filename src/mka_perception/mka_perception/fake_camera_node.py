@@ -67,7 +67,7 @@ class FakeCameraNode(Node):
         self.replayer = Replayer(lambda: self.recording.messages(topics),
                                  self.recording.start_time_ns, self.recording.duration_ns, replay)
         self._classes = {topic: message_class(self.recording.topics[topic]) for topic in topics}
-        self._publishers = {topic: self.create_publisher(cls, topic, camera_qos())
+        self._outputs = {topic: self.create_publisher(cls, topic, camera_qos())
                             for topic, cls in self._classes.items()}
         self._errors = 0
         self._start_wall = time.monotonic()
@@ -86,7 +86,7 @@ class FakeCameraNode(Node):
 
     def _publish(self, due: DueMessage) -> None:
         recorded = due.message
-        publisher = self._publishers[recorded.topic]
+        publisher = self._outputs[recorded.topic]
         if not self.params.restamp:
             publisher.publish(recorded.rawdata)
             return

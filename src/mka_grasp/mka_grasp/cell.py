@@ -1,0 +1,343 @@
+"""cell: the whole MKA cell in one process (``ros2 run mka_grasp cell``).
+
+Composes fake_camera_node (bag replay) → keypoint_node → grasp_node → driver_node (+ the
+Inspire hand) → fake_arm_node in one multi-threaded executor, with every parameter from
+the YAML files named in ``config/cell.yaml``, then plays the scenario: wait for frames
+and joint states, arm the driver if asked, send each task, follow it to its end
+(:class:`~mka_grasp.cell_monitor.TaskMonitor`), print a report and write the report
+(text + JSON), one overlay PNG per task and a rosbag2 recording of every topic to the
+output folder. ``--real`` leaves out the fake camera and fake arm, so the same graph
+runs against the RealSense and the UR driver; it never arms the driver unless
+``--enable-motion`` is given. Ctrl-C shuts everything down cleanly.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+import cv2
+import numpy as np
+import rclpy
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray, PoseStamped
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import String
+from std_srvs.srv import SetBool
+from trajectory_msgs.msg import JointTrajectory
+
+from mka_msgs_py.config import resolve_config
+from mka_msgs_py.contract import (BASE_FRAME, CAMERA_INFO_TOPIC, HAND_COMMAND_TOPIC, JOINT_STATES_TOPIC,
+                                  KEYPOINTS_DEBUG_TOPIC, KEYPOINTS_TOPIC, PREGRASP_POSE_TOPIC,
+                                  TASK_TOPIC, WRIST_POSE_TOPIC)
+from mka_msgs_py.diagnostics import status_level, status_values
+from mka_msgs_py.images import image_to_numpy, to_rgb
+from mka_msgs_py.node_tools import camera_qos, declare_config, task_qos
+from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
+
+from .cell_monitor import TaskMonitor
+from .cell_report import format_report, outcome_to_json
+
+DEFAULT_CONFIG = "cell.yaml"
+
+
+@dataclass
+class CellConfig:
+    """The ``cell`` node's parameters (``cell: ros__parameters:`` in config/cell.yaml).
+
+    params_files: parameter YAML files of the composed nodes, loaded before cell.yaml.
+    tasks: task sentences sent one after the other.
+    enable_motion: call ``<driver>/enable_motion`` before the first task (fake arm only
+        unless ``--enable-motion`` on the command line).
+    startup_timeout_s / task_timeout_s: how long to wait for the graph / for one task.
+    output_dir: where the report, overlays and output recording go ("" = no files).
+    record: write the rosbag2 recording of every topic.
+    """
+
+    params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml",
+                           "fake_camera.yaml")
+    tasks: tuple = ("Press Drill",)
+    enable_motion: bool = True
+    startup_timeout_s: float = 60.0
+    task_timeout_s: float = 120.0
+    output_dir: str = "out/cell"
+    record: bool = True
+    driver_node: str = "/driver_node"
+    perception_node: str = "/keypoint_node"
+    grasp_node: str = "/grasp_node"
+    planned_trajectory_topic: str = "/driver_node/planned_trajectory"
+    base_frame: str = BASE_FRAME
+
+
+def _node_classes(real: bool) -> list[type]:
+    from mka_perception.fake_camera_node import FakeCameraNode
+    from mka_perception.keypoint_node import KeypointNode
+    from mka_ur5_inspire.driver_node import DriverNode
+    from mka_ur5_inspire.fake_arm_node import FakeArmNode
+
+    from .grasp_node import GraspNode
+
+    core = [KeypointNode, GraspNode, DriverNode]
+    return core if real else [FakeCameraNode, *core, FakeArmNode]
+
+
+class CellSupervisor(Node):
+    """Sends the tasks, follows each through the cell and keeps what the nodes publish."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("cell", **kwargs)
+        self.config = declare_config(self, CellConfig)
+        self._lock = threading.Lock()
+        self.monitor: Optional[TaskMonitor] = None
+        self.overlay: Optional[np.ndarray] = None
+        self.frames_seen = self.joint_states_seen = False
+        self._task_pub = self.create_publisher(String, TASK_TOPIC, task_qos())
+        self._enable = self.create_client(SetBool, f"{self.config.driver_node}/enable_motion")
+        sub = self.create_subscription
+        sub(PoseArray, KEYPOINTS_TOPIC, self._on_keypoints, 10)
+        sub(PoseStamped, WRIST_POSE_TOPIC, lambda m: self._on_pose("wrist", m), 10)
+        sub(PoseStamped, PREGRASP_POSE_TOPIC, lambda m: self._on_pose("pregrasp", m), 10)
+        sub(JointState, HAND_COMMAND_TOPIC, self._on_hand, 10)
+        sub(JointTrajectory, self.config.planned_trajectory_topic, self._on_trajectory, 10)
+        sub(JointState, JOINT_STATES_TOPIC, self._on_joint_state, 10)
+        sub(DiagnosticArray, "/diagnostics", self._on_diagnostics, 100)
+        sub(Image, KEYPOINTS_DEBUG_TOPIC, self._on_overlay, 2)
+        sub(CameraInfo, CAMERA_INFO_TOPIC, self._on_camera_info, camera_qos())
+
+    def _with_monitor(self, action) -> None:
+        with self._lock:
+            if self.monitor is not None:
+                action(self.monitor)
+
+    def _on_keypoints(self, msg: PoseArray) -> None:
+        self._with_monitor(lambda m: m.on_keypoints(pose_array_to_keypoints(msg),
+                                                    msg.header.frame_id))
+
+    def _on_pose(self, kind: str, msg: PoseStamped) -> None:
+        self._with_monitor(lambda m: m.on_pose(kind, pose_to_matrix(msg.pose)))
+
+    def _on_hand(self, msg: JointState) -> None:
+        self._with_monitor(lambda m: m.on_hand_command(msg.position))
+
+    def _on_trajectory(self, msg: JointTrajectory) -> None:
+        if not msg.points:
+            return
+        last = msg.points[-1]
+        duration = last.time_from_start.sec + last.time_from_start.nanosec * 1e-9
+        self._with_monitor(lambda m: m.on_trajectory(duration, last.positions))
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        self.joint_states_seen = True
+        self._with_monitor(lambda m: m.on_joint_state(msg.position))
+
+    def _on_camera_info(self, msg: CameraInfo) -> None:
+        self.frames_seen = True
+
+    def _on_overlay(self, msg: Image) -> None:
+        self.overlay = to_rgb(image_to_numpy(msg), msg.encoding)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            self._with_monitor(lambda m: m.on_diagnostic(status.name, status_level(status),
+                                                         status.message, status_values(status)))
+
+    def arm(self, timeout_s: float) -> bool:
+        """Enable motion on the driver; True when the driver confirmed."""
+        if not self._enable.wait_for_service(timeout_sec=timeout_s):
+            self.get_logger().error(f"{self._enable.srv_name} not available")
+            return False
+        future = self._enable.call_async(SetBool.Request(data=True))
+        deadline = time.monotonic() + timeout_s
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        return bool(future.done() and future.result().success)
+
+    def run_task(self, task: str, timeout_s: float):
+        """Send ``task`` and block until the cell finished it (or the timeout)."""
+        names = {"perception": self.config.perception_node, "grasp": self.config.grasp_node,
+                 "driver": self.config.driver_node}
+        with self._lock:
+            self.monitor = TaskMonitor(task, names)
+            self.overlay = None
+        self._task_pub.publish(String(data=task))
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and not self.monitor.outcome.finished:
+            time.sleep(0.05)
+        with self._lock:
+            if not self.monitor.outcome.finished:
+                self.monitor.timeout()
+            outcome, self.monitor = self.monitor.outcome, None
+        return outcome
+
+
+class TopicRecorder:
+    """Writes every topic of the graph, as raw CDR, into a new rosbag2 folder."""
+
+    def __init__(self, node: Node, path: Path) -> None:
+        from mka_perception.fake_camera_node import message_class
+        from mka_perception.recording import RecordingWriter
+
+        self._node, self._message_class = node, message_class
+        self._writer = RecordingWriter(path).__enter__()
+        self._lock = threading.Lock()
+        self._open = True
+        self._subscribed: set[str] = set()
+
+    def subscribe_all(self) -> None:
+        """Subscribe to every topic currently in the graph that is not recorded yet."""
+        for topic, types in self._node.get_topic_names_and_types():
+            if topic in self._subscribed or not types or topic.startswith("/rosout"):
+                continue
+            msgtype = types[0]
+            try:
+                cls = self._message_class(msgtype)
+            except (ImportError, AttributeError, ValueError):
+                continue
+            self._node.create_subscription(cls, topic, self._keeper(topic, msgtype), 50, raw=True)
+            self._subscribed.add(topic)
+
+    def _keeper(self, topic: str, msgtype: str):
+        def keep(data: bytes) -> None:
+            with self._lock:
+                if self._open:
+                    self._writer.write_cdr(topic, msgtype, data, time.time_ns())
+        return keep
+
+    def close(self) -> None:
+        with self._lock:
+            if self._open:
+                self._open = False
+                self._writer.__exit__(None, None, None)
+
+
+def _params_files(config_path: Path) -> list[Path]:
+    data = yaml.safe_load(config_path.read_text()) or {}
+    names = data.get("cell", {}).get("ros__parameters", {}).get("params_files",
+                                                                CellConfig.params_files)
+    return [resolve_config(name) for name in names] + [config_path]
+
+
+def parse_args(argv: Optional[list[str]]) -> tuple[argparse.Namespace, list[str]]:
+    parser = argparse.ArgumentParser(prog="cell", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", default=DEFAULT_CONFIG, help="cell YAML (name or path)")
+    parser.add_argument("--bag", help="recording to replay (overrides fake_camera_node.bag_path)")
+    parser.add_argument("--checkpoint", help="CMKA checkpoint (overrides keypoint_node.checkpoint)")
+    parser.add_argument("--task", action="append", help="task sentence; repeat for several")
+    parser.add_argument("--real", action="store_true",
+                        help="real camera and UR driver: no fake_camera_node / fake_arm_node")
+    parser.add_argument("--enable-motion", action="store_true",
+                        help="with --real: arm the driver (the real robot WILL move)")
+    parser.add_argument("--output", help="output folder (overrides cell.output_dir)")
+    return parser.parse_known_args(argv)
+
+
+def _overrides(args: argparse.Namespace) -> dict[type, list[Parameter]]:
+    from mka_perception.fake_camera_node import FakeCameraNode
+    from mka_perception.keypoint_node import KeypointNode
+
+    overrides: dict[type, list[Parameter]] = {CellSupervisor: []}
+    if args.bag:
+        overrides[FakeCameraNode] = [Parameter("bag_path", value=str(Path(args.bag).resolve()))]
+    if args.checkpoint:
+        overrides[KeypointNode] = [Parameter("checkpoint", value=str(Path(args.checkpoint)))]
+    if args.task:
+        overrides[CellSupervisor].append(Parameter("tasks", value=list(args.task)))
+    if args.output:
+        overrides[CellSupervisor].append(Parameter("output_dir", value=args.output))
+    if args.real:
+        overrides[CellSupervisor].append(Parameter("enable_motion", value=args.enable_motion))
+    return overrides
+
+
+def _write_outputs(folder: Path, outcomes, overlays, report: str) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "report.txt").write_text(report + "\n")
+    (folder / "report.json").write_text(json.dumps([outcome_to_json(o) for o in outcomes],
+                                                   indent=2))
+    for index, overlay in overlays.items():
+        cv2.imwrite(str(folder / f"overlay_{index}.png"), cv2.cvtColor(overlay, cv2.COLOR_RGB2BGR))
+
+
+def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder]):
+    """Wait for the graph, arm, run every task; returns (outcomes, overlays by task index)."""
+    config = supervisor.config
+    log = supervisor.get_logger()
+    deadline = time.monotonic() + config.startup_timeout_s
+    while time.monotonic() < deadline and not (supervisor.frames_seen
+                                               and supervisor.joint_states_seen):
+        time.sleep(0.1)
+    if not supervisor.joint_states_seen:
+        log.warning("no /joint_states yet: the driver will refuse to move")
+    if recorder is not None:
+        recorder.subscribe_all()
+    if config.enable_motion and not supervisor.arm(10.0):
+        log.error("could not arm the driver: grasps will be planned only")
+    outcomes, overlays = [], {}
+    for index, task in enumerate(config.tasks):
+        log.info(f"task {index + 1}/{len(config.tasks)}: {task!r}")
+        if recorder is not None:
+            recorder.subscribe_all()
+        outcomes.append(supervisor.run_task(task, config.task_timeout_s))
+        if supervisor.overlay is not None:
+            overlays[index] = supervisor.overlay
+    return outcomes, overlays
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args, ros_args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        config_path = resolve_config(args.config)
+        files = _params_files(config_path)
+    except (FileNotFoundError, ValueError, yaml.YAMLError) as error:
+        print(f"cell: {error}", file=sys.stderr)
+        return 2
+    init_args = ["--ros-args", *(a for f in files for a in ("--params-file", str(f)))]
+    rclpy.init(args=[sys.argv[0], *init_args, *ros_args])
+    overrides = _overrides(args)
+    nodes: list[Node] = []
+    executor = MultiThreadedExecutor(num_threads=8)
+    recorder = None
+    try:
+        for cls in (*_node_classes(args.real), CellSupervisor):
+            nodes.append(cls(parameter_overrides=overrides.get(cls, [])))
+            executor.add_node(nodes[-1])
+        supervisor = nodes[-1]
+        output = Path(supervisor.config.output_dir) if supervisor.config.output_dir else None
+        if output is not None and supervisor.config.record:
+            output = output / time.strftime("%Y%m%d-%H%M%S")
+            output.mkdir(parents=True, exist_ok=True)
+            recorder = TopicRecorder(supervisor, output / "recording")
+        spinner = threading.Thread(target=executor.spin, daemon=True)
+        spinner.start()
+        outcomes, overlays = run_scenario(supervisor, recorder)
+        report = format_report(outcomes, supervisor.config.base_frame)
+        print(report, flush=True)
+        if output is not None:
+            _write_outputs(output, outcomes, overlays, report)
+            print(f"outputs in {output}", flush=True)
+        return 0 if all(outcome.success for outcome in outcomes) else 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
+        print(f"cell: cannot run: {error}", file=sys.stderr)
+        return 2
+    finally:
+        executor.shutdown(timeout_sec=2.0)
+        if recorder is not None:
+            recorder.close()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

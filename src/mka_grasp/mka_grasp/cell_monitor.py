@@ -1,0 +1,150 @@
+"""Follows one task through the cell and says when it is over, and how it ended.
+
+Pure core (no rclpy): ``cell.py`` feeds it decoded messages — keypoints, grasp poses,
+the planned trajectory, hand commands, joint states and every node's diagnostics — and
+reads back a :class:`TaskOutcome`. A task is over when a node reports a failure for it,
+when the driver planned without executing (disarmed or dry run), or when the driver's
+grasp sequence reaches a terminal phase.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Mapping, Optional, Sequence
+
+import numpy as np
+
+from mka_msgs_py.diagnostics import WARN
+
+DRIVER_TERMINAL_PHASES = ("done_holding", "stopped", "failed")
+
+
+@dataclass
+class TaskOutcome:
+    """What the cell did for one task. Poses are 4x4 in ``base_frame``; times in seconds."""
+
+    task: str
+    sent_at: float
+    finished: bool = False
+    success: bool = False
+    summary: str = "running"
+    keypoints: Optional[np.ndarray] = None
+    keypoints_frame: str = ""
+    wrist: Optional[np.ndarray] = None
+    pregrasp: Optional[np.ndarray] = None
+    hand_command: Optional[list[int]] = None
+    plan_duration_s: Optional[float] = None
+    trajectory_goal: Optional[np.ndarray] = None
+    final_joints: Optional[np.ndarray] = None
+    rms_residual_m: Optional[float] = None
+    perception_timings_s: dict[str, float] = field(default_factory=dict)
+    stage_latency_s: dict[str, float] = field(default_factory=dict)
+    driver_phases: list[str] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+    @property
+    def goal_error_rad(self) -> Optional[float]:
+        """Largest |final measured joint - planned goal| (rad), once both are known."""
+        if self.trajectory_goal is None or self.final_joints is None:
+            return None
+        return float(np.max(np.abs(self.final_joints - self.trajectory_goal)))
+
+
+class TaskMonitor:
+    """Accumulates the events of one task into a :class:`TaskOutcome`.
+
+    ``node_names`` maps roles (``perception``, ``grasp``, ``driver``) to the fully
+    qualified node names used in ``/diagnostics``.
+    """
+
+    def __init__(self, task: str, node_names: Mapping[str, str], clock=time.monotonic) -> None:
+        self._clock = clock
+        self._roles = {name: role for role, name in node_names.items()}
+        self.outcome = TaskOutcome(task=task, sent_at=clock())
+        self._executing = False
+
+    def _mark(self, stage: str) -> None:
+        self.outcome.stage_latency_s.setdefault(stage, self._clock() - self.outcome.sent_at)
+
+    def _finish(self, success: bool, summary: str) -> None:
+        if not self.outcome.finished:
+            self.outcome.finished, self.outcome.success, self.outcome.summary = True, success, summary
+            self._mark("finished")
+
+    def on_keypoints(self, points: np.ndarray, frame_id: str) -> None:
+        self.outcome.keypoints, self.outcome.keypoints_frame = np.asarray(points), frame_id
+        self._mark("keypoints")
+
+    def on_pose(self, kind: str, matrix: np.ndarray) -> None:
+        """``kind`` is ``wrist`` or ``pregrasp``."""
+        setattr(self.outcome, kind, np.asarray(matrix))
+        self._mark(kind)
+
+    def on_hand_command(self, values: Sequence[float]) -> None:
+        self.outcome.hand_command = [int(v) for v in values]
+
+    def on_trajectory(self, duration_s: float, goal: Sequence[float]) -> None:
+        self.outcome.plan_duration_s, self.outcome.trajectory_goal = duration_s, np.asarray(goal)
+        self._mark("trajectory")
+
+    def on_joint_state(self, positions: Sequence[float]) -> None:
+        self.outcome.final_joints = np.asarray(positions, dtype=float)
+
+    def on_diagnostic(self, node: str, level: int, message: str,
+                      values: Mapping[str, str]) -> None:
+        role = self._roles.get(node)
+        if role is None or self.outcome.finished:
+            return
+        if role == "perception":
+            self._on_perception(level, message, values)
+        elif role == "grasp":
+            self._on_grasp(level, message, values)
+        elif role == "driver":
+            self._on_driver(level, message, values)
+
+    def _on_perception(self, level: int, message: str, values: Mapping[str, str]) -> None:
+        if level >= WARN:
+            self.outcome.errors.append(f"perception: {message}")
+            self._finish(False, "perception failed")
+            return
+        timings = {key[len("time_"):-len("_s")]: float(value) for key, value in values.items()
+                   if key.startswith("time_") and key.endswith("_s")}
+        if timings:
+            self.outcome.perception_timings_s = timings
+
+    def _on_grasp(self, level: int, message: str, values: Mapping[str, str]) -> None:
+        if "rms_residual_m" in values:
+            self.outcome.rms_residual_m = float(values["rms_residual_m"])
+        if level >= WARN and self.outcome.keypoints is not None:
+            self.outcome.errors.append(f"grasp: {message}")
+            self._finish(False, "grasp planning failed")
+
+    def _on_driver(self, level: int, message: str, values: Mapping[str, str]) -> None:
+        if self.outcome.wrist is None:
+            return  # the driver only acts on a wrist pose; earlier reports are not this task's
+        phase = values.get("phase", "")
+        if message.startswith("planned, executing"):
+            self._executing = True
+            return
+        if self._executing:
+            if phase not in DRIVER_TERMINAL_PHASES:
+                if phase and phase not in self.outcome.driver_phases:
+                    self.outcome.driver_phases.append(phase)
+                return
+            if not self.outcome.driver_phases:
+                return  # the previous task's terminal phase, before this sequence started
+            self.outcome.driver_phases.append(phase)
+            if phase == "done_holding":
+                self._finish(True, "grasped and lifted")
+            else:
+                self.outcome.errors.append(f"driver: {message}")
+                self._finish(False, f"grasp sequence {phase}")
+        elif message.startswith("planned (") and "not executing" in message:
+            self._finish(True, f"planned only ({message[len('planned ('):].rstrip(')')})")
+        elif level >= WARN:
+            self.outcome.errors.append(f"driver: {message}")
+            self._finish(False, "driver refused the grasp")
+
+    def timeout(self) -> None:
+        self.outcome.errors.append("timed out waiting for the cell")
+        self._finish(False, "timed out")

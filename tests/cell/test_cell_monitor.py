@@ -1,0 +1,103 @@
+"""TaskMonitor: when a task is over and how it ended; the report built from it."""
+from __future__ import annotations
+
+import numpy as np
+
+from mka_grasp.cell_monitor import TaskMonitor
+from mka_grasp.cell_report import format_report, outcome_to_json
+from mka_msgs_py.diagnostics import ERROR, OK, WARN
+
+NAMES = {"perception": "/keypoint_node", "grasp": "/grasp_node", "driver": "/driver_node"}
+
+
+def _monitor() -> TaskMonitor:
+    return TaskMonitor("Press Drill", NAMES, clock=iter(np.arange(0.0, 100.0, 0.5)).__next__)
+
+
+def _through_planning(monitor: TaskMonitor) -> None:
+    monitor.on_diagnostic("/keypoint_node", OK, "keypoints published",
+                          {"time_backbone_s": "0.4", "time_total_s": "0.6", "task": "press_drill"})
+    monitor.on_keypoints(np.eye(3), "base_link")
+    monitor.on_diagnostic("/grasp_node", OK, "planned press_drill", {"rms_residual_m": "0.004"})
+    monitor.on_pose("pregrasp", np.eye(4))
+    monitor.on_pose("wrist", np.eye(4))
+    monitor.on_trajectory(3.5, [0.1] * 6)
+
+
+def test_full_grasp_succeeds_only_after_this_sequence_ends():
+    monitor = _monitor()
+    _through_planning(monitor)
+    monitor.on_diagnostic("/driver_node", OK, "planned, executing", {"phase": "done_holding"})
+    monitor.on_diagnostic("/driver_node", OK, "late report", {"phase": "done_holding"})
+    assert not monitor.outcome.finished, "the previous task's terminal phase must not count"
+    for phase in ("opening_hand", "approaching_pregrasp", "closing_hand", "lifting", "done_holding"):
+        monitor.on_diagnostic("/driver_node", OK, f"{phase}: ...", {"phase": phase})
+    monitor.on_joint_state([0.1] * 5 + [0.12])
+    outcome = monitor.outcome
+    assert outcome.finished and outcome.success and outcome.summary == "grasped and lifted"
+    assert outcome.driver_phases[-1] == "done_holding"
+    assert outcome.rms_residual_m == 0.004
+    assert outcome.perception_timings_s == {"backbone": 0.4, "total": 0.6}
+    assert abs(outcome.goal_error_rad - 0.02) < 1e-12
+    assert set(outcome.stage_latency_s) >= {"keypoints", "wrist", "trajectory", "finished"}
+
+
+def test_perception_failure_ends_the_task():
+    monitor = _monitor()
+    monitor.on_diagnostic("/keypoint_node", ERROR, "task 'press drill': no object", {})
+    assert monitor.outcome.finished and not monitor.outcome.success
+    assert monitor.outcome.errors == ["perception: task 'press drill': no object"]
+
+
+def test_grasp_rejection_after_keypoints_ends_the_task_but_startup_warning_does_not():
+    monitor = _monitor()
+    monitor.on_diagnostic("/grasp_node", WARN, "waiting for a task", {})
+    assert not monitor.outcome.finished
+    monitor.on_keypoints(np.eye(3), "base_link")
+    monitor.on_diagnostic("/grasp_node", ERROR, "keypoints rejected: collinear", {})
+    assert monitor.outcome.finished and monitor.outcome.summary == "grasp planning failed"
+
+
+def test_disarmed_driver_plans_only_and_earlier_driver_reports_are_ignored():
+    monitor = _monitor()
+    monitor.on_diagnostic("/driver_node", WARN, "motion armed", {"phase": "idle"})
+    assert not monitor.outcome.finished
+    _through_planning(monitor)
+    monitor.on_diagnostic("/driver_node", OK, "planned (disarmed, not executing)", {"phase": "idle"})
+    assert monitor.outcome.finished and monitor.outcome.success
+    assert monitor.outcome.summary == "planned only (disarmed, not executing)"
+
+
+def test_driver_refusal_and_stop_fail_the_task():
+    refused = _monitor()
+    _through_planning(refused)
+    refused.on_diagnostic("/driver_node", ERROR, "grasp refused: unreachable", {"phase": "idle"})
+    assert refused.outcome.finished and not refused.outcome.success
+    stopped = _monitor()
+    _through_planning(stopped)
+    stopped.on_diagnostic("/driver_node", OK, "planned, executing", {"phase": "idle"})
+    stopped.on_diagnostic("/driver_node", OK, "approaching", {"phase": "approaching_pregrasp"})
+    stopped.on_diagnostic("/driver_node", WARN, "stopped: on request", {"phase": "stopped"})
+    assert stopped.outcome.finished and stopped.outcome.summary == "grasp sequence stopped"
+
+
+def test_unrelated_nodes_and_timeout():
+    monitor = _monitor()
+    monitor.on_diagnostic("/fake_camera_node", ERROR, "bag gone", {})
+    assert not monitor.outcome.finished
+    monitor.timeout()
+    assert monitor.outcome.finished and monitor.outcome.errors == ["timed out waiting for the cell"]
+
+
+def test_report_names_every_stage_and_json_is_plain():
+    monitor = _monitor()
+    _through_planning(monitor)
+    monitor.on_hand_command([100, 100, 100, 0, 500, 900])
+    monitor.on_diagnostic("/driver_node", OK, "planned (dry run, not executing)", {"phase": "idle"})
+    text = format_report([monitor.outcome], "base_link")
+    for expected in ("Task 'Press Drill': OK", "functional_finger", "KGT residual       4.0 mm",
+                     "plan duration      3.50 s", "hand closed shape  [100, 100, 100, 0, 500, 900]",
+                     "perception         backbone 400 ms", "1/1 tasks succeeded"):
+        assert expected in text
+    data = outcome_to_json(monitor.outcome)
+    assert data["keypoints"] == np.eye(3).tolist() and data["plan_duration_s"] == 3.5
