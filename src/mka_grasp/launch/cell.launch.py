@@ -24,6 +24,7 @@ from launch.conditions import LaunchConfigurationEquals
 from launch.launch_description_sources import PythonLaunchDescriptionSource
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.substitutions import FindPackageShare
 
 # (package, executable, parameter file in config_dir)
 NODES = (
@@ -46,7 +47,7 @@ def generate_launch_description() -> LaunchDescription:
     default_config = os.path.join(get_package_share_directory("mka_msgs_py"), "config")
     realsense = IncludeLaunchDescription(
         PythonLaunchDescriptionSource(PathJoinSubstitution(
-            [get_package_share_directory("realsense2_camera"), "launch", "rs_launch.py"])),
+            [FindPackageShare("realsense2_camera"), "launch", "rs_launch.py"])),
         launch_arguments={"align_depth.enable": "true", "enable_sync": "true"}.items(),
         condition=LaunchConfigurationEquals("camera", "realsense"))
     return LaunchDescription([
