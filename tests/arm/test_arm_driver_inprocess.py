@@ -136,3 +136,46 @@ def test_fake_arm_replays_a_recording(tmp_path):
             JointState, "/joint_states", lambda msg: seen.add(round(msg.position[0], 6)), 50)
         assert wait_for(lambda: len(seen) >= 3, 10.0)
         assert seen <= {round(0.1 * i, 6) for i in range(5)}
+
+
+def test_bad_messages_are_reported_and_the_node_keeps_working():
+    from trajectory_msgs.msg import JointTrajectory
+
+    with ros_harness() as harness:
+        driver = harness.add(DriverNode(context=harness.context,
+                                        parameter_overrides=[Parameter("backend", value="sim")]))
+        probe = harness.node("bad_probe")
+        messages: list[str] = []
+        planned: list[JointTrajectory] = []
+        probe.create_subscription(DiagnosticArray, "/diagnostics",
+                                  lambda msg: messages.extend(s.message for s in msg.status), 50)
+        probe.create_subscription(JointTrajectory, "/driver_node/planned_trajectory",
+                                  planned.append, 10)
+        pregrasp_pub = probe.create_publisher(PoseStamped, "/mka/grasp/pregrasp_pose", 10)
+        wrist_pub = probe.create_publisher(PoseStamped, "/mka/grasp/wrist_pose", 10)
+        gesture_pub = probe.create_publisher(JointState, "/mka/grasp/hand_command", 10)
+        assert wait_for(lambda: wrist_pub.get_subscription_count() > 0, 10.0)
+        wrist_pub.publish(make_pose_stamped(np.eye(4), "camera_color_optical_frame"))
+        zero_quaternion = PoseStamped()
+        zero_quaternion.header.frame_id = "base_link"
+        zero_quaternion.pose.orientation.w = 0.0
+        wrist_pub.publish(zero_quaternion)
+        gesture_pub.publish(JointState(name=["thumb"], position=[5000.0]))
+        far = np.eye(4)
+        far[:3, 3] = (3.0, 0.0, 0.5)
+        stamp = probe.get_clock().now().to_msg()
+        pregrasp_pub.publish(make_pose_stamped(far, "base_link", stamp))
+        time.sleep(0.1)
+        wrist_pub.publish(make_pose_stamped(far, "base_link", stamp))
+        for text in ("expected 'base_link'", "bad wrist pose", "bad hand close gesture",
+                     "grasp refused"):
+            assert wait_for(lambda: any(text in m for m in messages), 10.0), (text, messages)
+        grasp = driver.planner.model.fk_flange(HOME)
+        grasp[:3, 3] += (0.03, -0.03, -0.04)
+        pregrasp = grasp.copy()
+        pregrasp[2, 3] += 0.04
+        stamp = probe.get_clock().now().to_msg()
+        pregrasp_pub.publish(make_pose_stamped(pregrasp, "base_link", stamp))
+        time.sleep(0.1)
+        wrist_pub.publish(make_pose_stamped(grasp, "base_link", stamp))
+        assert wait_for(lambda: bool(planned), 10.0)
