@@ -80,3 +80,15 @@ def test_duplicates_are_merged_by_pixel_radius_not_padded():
 def test_too_many_regions_is_a_clear_error():
     with pytest.raises(ValueError, match="regions given"):
         propose_candidates(torch.zeros(4, 8, 8), np.ones((4, 8, 8), bool), CandidateConfig())
+
+
+def test_pca_axes_match_an_exact_eigendecomposition():
+    from mka_perception.model.candidates import pca_feature_map, top_principal_axes
+    generator = torch.Generator().manual_seed(0)
+    rows = torch.randn(300, 40, generator=generator, dtype=torch.float64) * torch.linspace(5, 0.1, 40)
+    centred = rows - rows.mean(0)
+    exact = torch.linalg.eigh(centred.T @ centred)[1][:, -3:].flip(-1)
+    approx = top_principal_axes(centred, 3)
+    torch.testing.assert_close(torch.abs(exact.T @ approx), torch.eye(3, dtype=torch.float64),
+                               atol=1e-6, rtol=0)
+    assert pca_feature_map(torch.randn(40, 6, 5), 3).shape == (3, 6, 5)

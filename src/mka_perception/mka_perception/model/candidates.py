@@ -1,22 +1,26 @@
 """LMSC candidate keypoints (paper Sec. III-A, Eq. 3-4): PCA + K-means per object region.
 
-For each of the ``S`` region masks, the dense features of the region's pixels are
-gathered as a ``(pixels, C)`` matrix (each row is one pixel's feature vector; see
-:func:`flatten_feature_map` and :func:`sample_features`), reduced to ``pca_dims`` with PCA,
-clustered into ``J`` K-means centres, and every centre is mapped to the member pixel
-nearest to it in PCA space. A region with too few pixels contributes its centroid
+The dense map ``f_ms`` is reduced to ``pca_dims`` channels with PCA fitted on its grid
+cells taken as a ``(cells, C)`` matrix (each row one cell's feature vector; see
+:func:`flatten_feature_map`). For each of the ``S`` region masks the reduced features of
+the region's pixels are gathered as ``(pixels, pca_dims)`` rows (:func:`sample_features`;
+bilinear sampling commutes with the linear projection), clustered into ``J`` K-means
+centres, and every centre is mapped to the member pixel nearest to it in PCA space. A region with too few pixels contributes its centroid
 (snapped to the nearest member pixel so it lies on the object). Candidates closer than
 ``merge_radius_px`` (pixels of the input image) to an earlier one are merged. The result
 always has ``N = S * J`` slots with a validity mask: nothing is padded with copies.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Iterator
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 from sklearn.cluster import KMeans
+from threadpoolctl import threadpool_limits
 
 
 @dataclass
@@ -27,7 +31,7 @@ class CandidateConfig:
     clusters_per_region: int = 4
     pca_dims: int = 3
     min_region_pixels: int = 16
-    max_pixels_per_region: int = 4096
+    max_pixels_per_region: int = 2048
     merge_radius_px: float = 6.0
     kmeans_n_init: int = 3
     seed: int = 0
@@ -76,13 +80,34 @@ def sample_features(feature_map: torch.Tensor, pixels: np.ndarray,
     return sampled[0, :, 0].transpose(0, 1)                                # (P, C)
 
 
-def _pca(features: np.ndarray, dims: int) -> np.ndarray:
-    centred = features - features.mean(axis=0, keepdims=True)
-    _, _, vt = np.linalg.svd(centred, full_matrices=False)
-    return centred @ vt[:dims].T
+def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
+                       oversample: int = 5) -> torch.Tensor:
+    """``(C, dims)`` top principal axes of centred rows ``(P, C)``.
+
+    Deterministic subspace iteration on the covariance (only ``dims`` axes are needed, a
+    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU), finished
+    with a Rayleigh-Ritz step so the axes come out in decreasing variance.
+    """
+    covariance = centred.T @ centred
+    channels = covariance.shape[0]
+    width = min(channels, dims + oversample)
+    basis = torch.linalg.qr(torch.cos(torch.arange(channels * width, dtype=covariance.dtype)
+                                      .reshape(channels, width) * 0.618).to(covariance))[0]
+    for _ in range(iterations):
+        basis = torch.linalg.qr(covariance @ basis)[0]
+    _, ritz = torch.linalg.eigh(basis.T @ covariance @ basis)
+    return (basis @ ritz)[:, -min(dims, width):].flip(-1)
 
 
-def _region_candidates(feature_map: torch.Tensor, mask: np.ndarray,
+def pca_feature_map(feature_map: torch.Tensor, dims: int) -> torch.Tensor:
+    """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes."""
+    h, w = feature_map.shape[1:]
+    rows = flatten_feature_map(feature_map.detach().double())
+    centred = rows - rows.mean(dim=0, keepdim=True)
+    return (centred @ top_principal_axes(centred, dims)).reshape(h, w, -1).permute(2, 0, 1)
+
+
+def _region_candidates(reduced_map: torch.Tensor, mask: np.ndarray,
                        config: CandidateConfig) -> tuple[np.ndarray, np.ndarray]:
     """Pixels ``(k, 2)`` (``k <= J``) and centroid flags of one region."""
     rows, cols = np.nonzero(mask)
@@ -95,14 +120,26 @@ def _region_candidates(feature_map: torch.Tensor, mask: np.ndarray,
         return nearest[None].astype(float), np.ones(1, dtype=bool)
     if len(members) > config.max_pixels_per_region:
         members = members[np.linspace(0, len(members) - 1, config.max_pixels_per_region).astype(int)]
-    features = sample_features(feature_map, members, mask.shape).detach().cpu().numpy()
-    reduced = _pca(features.astype(np.float64), min(config.pca_dims, features.shape[1]))
+    reduced = sample_features(reduced_map, members, mask.shape).cpu().numpy().astype(np.float64)
     distinct = len(np.unique(np.round(reduced, 9), axis=0))
     clusters = min(config.clusters_per_region, distinct)
     kmeans = KMeans(n_clusters=clusters, n_init=config.kmeans_n_init, random_state=config.seed)
     kmeans.fit(reduced)
     distances = ((reduced[None] - kmeans.cluster_centers_[:, None]) ** 2).sum(-1)  # (J, P)
     return members[np.argmin(distances, axis=1)].astype(float), np.zeros(clusters, dtype=bool)
+
+
+@contextmanager
+def single_threaded() -> Iterator[None]:
+    """Run small linear algebra on one thread: on a busy 2-core CPU, thread hand-offs cost
+    10-30x the work itself for 512x8 products and 4096x3 K-means."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with threadpool_limits(limits=1):
+            yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
@@ -112,6 +149,11 @@ def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
     not larger.
     """
+    with single_threaded():
+        return _propose(feature_map, regions, config)
+
+
+def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
@@ -122,8 +164,9 @@ def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
     valid = np.zeros(slots, dtype=bool)
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
+    reduced_map = pca_feature_map(feature_map, config.pca_dims)
     for index, mask in enumerate(regions):
-        found, centroid = _region_candidates(feature_map, mask, config)
+        found, centroid = _region_candidates(reduced_map, mask, config)
         start = index * per_region
         pixels[start:start + len(found)] = found
         valid[start:start + len(found)] = True
