@@ -23,6 +23,9 @@ class CellPhysics:
         self._arm_dof = [self.model.joint(j).dofadr[0] for j in scene.arm_joints]
         self._arm_ctrl = [self.model.actuator(j).id for j in scene.arm_joints]
         self._hand_ctrl = [self.model.actuator(a).id for a in scene.hand_actuators]
+        hand_joints = [self.model.actuator_trnid[i, 0] for i in self._hand_ctrl]
+        self._hand_qpos = [self.model.jnt_qposadr[j] for j in hand_joints]
+        self._hand_dof = [self.model.jnt_dofadr[j] for j in hand_joints]
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -50,6 +53,14 @@ class CellPhysics:
     def command_hand(self, units: Sequence[float]) -> None:
         """Hand targets in Inspire units (``HAND_ACTUATORS`` order, 0..1000, 1000 open)."""
         self.data.ctrl[self._hand_ctrl] = units_to_angles(units, self.scene.config.hand)
+
+    def hand_angles(self) -> np.ndarray:
+        """Measured angles of the hand actuators' joints (rad, ``HAND_ACTUATORS`` order)."""
+        return self.data.qpos[self._hand_qpos].copy()
+
+    def hand_velocities(self) -> np.ndarray:
+        """Velocities of the hand actuators' joints (rad/s, ``HAND_ACTUATORS`` order)."""
+        return self.data.qvel[self._hand_dof].copy()
 
     def open_hand(self) -> None:
         self.command_hand([1000] * len(HAND_ACTUATORS))

@@ -1,0 +1,68 @@
+"""The simulated hand behind the grasp sequence's hand port (``open`` / ``close_to``).
+
+:class:`~mka_ur5_inspire.arm.grasp_sequence.GraspSequence` drives a hand through
+``open()`` and ``close_to(target, force_limit, timeout_s)`` and reads the ``outcome`` of
+the result, as it does with :class:`~mka_ur5_inspire.hand.driver.InspireHand`. Here the
+hand is the MuJoCo hand of a caller-driven :class:`~.backend.MujocoBackend`: a command
+steps physics until the fingers settle. A finger that settles away from its target was
+stopped by contact (``force_limited``); the servo force is the scene's
+``HandGeometry.force_limit``, so ``force_limit`` of the call is not used.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from mka_msgs_py.contract import HAND_ACTUATORS, HAND_OPEN
+
+from .backend import MujocoBackend
+from .hand import units_to_angles
+
+
+@dataclass(frozen=True)
+class HandPortConfig:
+    """check_period_s: simulated time between settle checks (s); settle_velocity: all
+    actuated joints slower than this counts as settled (rad/s); reached_tolerance:
+    |angle - target| below this is ``reached`` (rad)."""
+
+    check_period_s: float = 0.02
+    settle_velocity: float = 0.02
+    reached_tolerance: float = 0.05
+
+
+@dataclass(frozen=True)
+class SimHandResult:
+    """``outcome``: ``reached``, ``force_limited`` or ``timeout``; ``angles``: final joint
+    angles (rad); ``elapsed_s``: simulated seconds the motion took."""
+
+    outcome: str
+    angles: tuple[float, ...]
+    elapsed_s: float
+
+
+class MujocoHandPort:
+    """The hand port of the grasp sequence over the MuJoCo cell's hand."""
+
+    def __init__(self, backend: MujocoBackend, config: HandPortConfig = HandPortConfig()) -> None:
+        self.backend = backend
+        self.config = config
+
+    def open(self) -> SimHandResult:
+        return self.close_to([HAND_OPEN] * len(HAND_ACTUATORS), HAND_OPEN, 3.0)
+
+    def close_to(self, target: Sequence[int], force_limit: int, timeout_s: float) -> SimHandResult:
+        """Command ``target`` (Inspire units) and step physics until the fingers settle."""
+        physics = self.backend.physics
+        goal = units_to_angles(target, physics.scene.config.hand)
+        self.backend.command_hand(target)
+        start = physics.time
+        while physics.time - start < timeout_s:
+            self.backend.advance(self.config.check_period_s)
+            if np.all(np.abs(physics.hand_velocities()) < self.config.settle_velocity):
+                break
+        else:
+            return SimHandResult("timeout", tuple(physics.hand_angles()), physics.time - start)
+        error = np.abs(physics.hand_angles() - goal)
+        outcome = "reached" if error.max() < self.config.reached_tolerance else "force_limited"
+        return SimHandResult(outcome, tuple(physics.hand_angles()), physics.time - start)
