@@ -71,19 +71,21 @@ def test_grasp_with_sim_backend_and_virtual_hand():
         pregrasp_pub = probe.create_publisher(PoseStamped, "/mka/grasp/pregrasp_pose", 10)
         wrist_pub = probe.create_publisher(PoseStamped, "/mka/grasp/wrist_pose", 10)
         assert wait_for(lambda: wrist_pub.get_subscription_count() > 0, 10.0)
-        for topic, values in (("/mka/grasp/hand_preshape", PRESHAPE),
-                              ("/mka/grasp/hand_command", CLOSED)):
-            gestures[topic].publish(JointState(name=list(HAND_ACTUATORS),
-                                               position=[float(v) for v in values]))
-        assert wait_for(lambda: len(driver._gestures) == 2, 5.0)
         grasp = driver.planner.model.fk_flange(HOME)
         grasp[:3, 3] += (0.03, -0.03, -0.04)
         pregrasp = grasp.copy()
         pregrasp[2, 3] += 0.04
         stamp = probe.get_clock().now().to_msg()
-        pregrasp_pub.publish(make_pose_stamped(pregrasp, "base_link", stamp))
-        time.sleep(0.1)
+        # Wrist first, gestures last: the driver must wait for every part of this grasp.
         wrist_pub.publish(make_pose_stamped(grasp, "base_link", stamp))
+        pregrasp_pub.publish(make_pose_stamped(pregrasp, "base_link", stamp))
+        assert wait_for(lambda: any("waiting for" in m and "close" in m for m in messages), 5.0), \
+            messages
+        for topic, values in (("/mka/grasp/hand_preshape", PRESHAPE),
+                              ("/mka/grasp/hand_command", CLOSED)):
+            command = JointState(name=list(HAND_ACTUATORS), position=[float(v) for v in values])
+            command.header.stamp = stamp
+            gestures[topic].publish(command)
         assert wait_for(lambda: any(m.startswith("done_holding") for m in messages), 30.0), messages
         order = [m.split(":")[0] for m in messages if ":" in m]
         phases = ["opening_hand", "preshaping_hand", "approaching_pregrasp",

@@ -4,8 +4,11 @@ Subscribes the pre-grasp and wrist (flange) targets (geometry_msgs/PoseStamped i
 ``base_frame``), the closed hand gesture and the pre-shape (sensor_msgs/JointState,
 HAND_ACTUATORS, 0..1000; the hand is driven when ``hand.enabled``, with the
 HandConfig fields as ``hand.<field>``) and, through the ``ros_ur_driver`` backend, ``/joint_states``.
-Each wrist pose (with a pre-grasp pose stamped within ``pose_pair_tolerance_s``) is
-planned at once and the plan published on ``~/planned_trajectory``. It is executed only
+The parts of one grasp (pre-grasp, wrist pose and, when the hand is driven, the closed
+gesture; the pre-shape if it matches) are matched by stamp within
+``pose_pair_tolerance_s`` (:mod:`~mka_ur5_inspire.arm.grasp_request`), whatever order they
+arrive in; a complete request is planned at once and the plan published on
+``~/planned_trajectory``. It is executed only
 when motion is enabled (``~/enable_motion``, std_srvs/SetBool; disarmed at start) and
 ``dry_run`` is false. ``~/stop`` (std_srvs/Trigger) halts at once and disarms. Every state
 change is reported on /diagnostics. Planning, checks and sequencing live in ``arm/``.
@@ -31,6 +34,7 @@ from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, stamp_to
 from mka_msgs_py.poses import pose_to_matrix
 
 from .arm.backend import BackendError, backend_class
+from .arm.grasp_request import GraspRequestAssembler
 from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig, SequenceError
 from .arm.ik import IkConfig, IkError, Ur5Ik
 from .arm.limits import ArmLimits, WorkspaceBox
@@ -50,7 +54,7 @@ class DriverConfig:
     ``backend``: ``ros_ur_driver`` | ``sim`` | ``rtde`` (or any registered name); its own
     parameters are ``<backend>.<field>``. ``motion_enabled``: armed at start (keep false).
     ``dry_run``: plan and publish only, never execute. ``pose_pair_tolerance_s``: max stamp
-    difference between the pre-grasp and the wrist pose, s. ``base_frame``: required
+    difference between the wrist pose and the pre-grasp pose / gestures of the same grasp, s. ``base_frame``: required
     header frame of the targets.
     """
 
@@ -80,18 +84,20 @@ class DriverNode(Node):
                                     Ur5Ik(model, limits, declare_config(self, IkConfig, "ik.")))
         self.sequence_config = declare_config(self, SequenceConfig, prefix="sequence.")
         self.armed = bool(self.config.motion_enabled)
-        self._pregrasp: tuple[float, np.ndarray] | None = None
-        self._gestures: dict[str, tuple[int, ...]] = {}
         self._worker: threading.Thread | None = None
         self.backend = self._make_backend()
         self.hand_enabled = bool(self.declare_parameter("hand.enabled", False).value)
         self.hand = self._open_hand() if self.hand_enabled else None
+        self.requests = GraspRequestAssembler(self.config.pose_pair_tolerance_s,
+                                              need_gestures=self.hand_enabled)
         self.sequence = GraspSequence(self.backend, self.hand, UR_JOINTS, self.sequence_config,
                                       on_phase=self._on_phase)
         self._planned = self.create_publisher(JointTrajectory,
                                               self.config.planned_trajectory_topic, 10)
-        self.create_subscription(PoseStamped, self.config.pregrasp_topic, self._on_pregrasp, 10)
-        self.create_subscription(PoseStamped, self.config.wrist_pose_topic, self._on_wrist, 10)
+        self.create_subscription(PoseStamped, self.config.pregrasp_topic,
+                                 lambda msg: self._on_pose("pregrasp", msg), 10)
+        self.create_subscription(PoseStamped, self.config.wrist_pose_topic,
+                                 lambda msg: self._on_pose("wrist", msg), 10)
         self.create_subscription(JointState, self.config.hand_command_topic,
                                  lambda msg: self._on_gesture("close", msg), 10)
         self.create_subscription(JointState, self.config.hand_preshape_topic,
@@ -157,32 +163,36 @@ class DriverNode(Node):
             self.diagnostics.report(ERROR, f"bad {what}: {error}")
             return None
 
-    def _on_pregrasp(self, msg: PoseStamped) -> None:
-        target = self._target(msg, "pre-grasp pose")
-        if target is not None:
-            self._pregrasp = (stamp_to_sec(msg.header.stamp), target)
+    def _on_pose(self, part: str, msg: PoseStamped) -> None:
+        target = self._target(msg, "pre-grasp pose" if part == "pregrasp" else "wrist pose")
+        if target is None:
+            return
+        self.requests.add(part, stamp_to_sec(msg.header.stamp), target)
+        missing = self.requests.missing()
+        if part == "wrist" and missing:
+            self.diagnostics.report(OK, f"wrist pose received, waiting for {', '.join(missing)} "
+                                        "with its stamp", self._status())
+        self._start_complete_request()
 
-    def _on_gesture(self, which: str, msg: JointState) -> None:
+    def _on_gesture(self, part: str, msg: JointState) -> None:
         try:
-            self._gestures[which] = command_from_arrays(msg.name, msg.position).angles
+            angles = command_from_arrays(msg.name, msg.position).angles
         except ValueError as error:
-            self.diagnostics.report(ERROR, f"bad hand {which} gesture: {error}")
+            self.diagnostics.report(ERROR, f"bad hand {part} gesture: {error}")
+            return
+        self.requests.add(part, stamp_to_sec(msg.header.stamp), angles)
+        self._start_complete_request()
 
-    def _on_wrist(self, msg: PoseStamped) -> None:
-        grasp = self._target(msg, "wrist pose")
-        if grasp is None:
+    def _start_complete_request(self) -> None:
+        request = self.requests.take()
+        if request is None:
             return
         if self.sequence.busy:
             self.diagnostics.report(WARN, "grasp running: new wrist pose ignored", self._status())
             return
-        if self._pregrasp is None or abs(self._pregrasp[0] - stamp_to_sec(msg.header.stamp)) \
-                > self.config.pose_pair_tolerance_s:
-            self.diagnostics.report(WARN, "no pre-grasp pose matching the wrist pose stamp",
-                                    self._status())
-            return
         try:
             state = self.sequence.fresh_state()
-            plan = self.planner.plan_grasp(state.positions, self._pregrasp[1], grasp)
+            plan = self.planner.plan_grasp(state.positions, request.pregrasp, request.wrist)
         except (BackendError, IkError, SequenceError, TrajectoryRejected, ValueError) as error:
             self.diagnostics.report(ERROR, f"grasp refused: {error}", self._status())
             return
@@ -193,13 +203,13 @@ class DriverNode(Node):
             self.diagnostics.report(OK, f"planned ({reason}, not executing)",
                                     self._status(**summary))
             return
-        if self.hand_enabled and (self.hand is None or "close" not in self._gestures):
-            self.diagnostics.report(ERROR, "grasp refused: hand enabled but no hand or no closed "
-                                           "gesture received", self._status())
+        if self.hand_enabled and self.hand is None:
+            self.diagnostics.report(ERROR, "grasp refused: hand enabled but not connected",
+                                    self._status())
             return
         self.diagnostics.report(OK, "planned, executing", self._status(**summary))
         self._worker = threading.Thread(target=self.sequence.run, daemon=True, args=(
-            plan, self._gestures.get("preshape"), self._gestures.get("close")))
+            plan, request.preshape, request.close))
         self._worker.start()
 
     def destroy_node(self) -> None:
