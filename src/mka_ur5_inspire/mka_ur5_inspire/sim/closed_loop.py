@@ -14,6 +14,7 @@ deterministic for its seed and runs as fast as the CPU allows.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -49,6 +50,9 @@ class ClosedLoopConfig:
 
     initial_arm: arm joints at the start of each trial (rad, UR_JOINTS order; default:
     hand pointing down, flange at (0.3, 0, 0.6) m, clear of every tool);
+    start_above_pregrasp_m: when > 0, the trial starts with the flange this far straight
+    above the pre-grasp pose (IK seeded with ``initial_arm``) instead, so the approach leg
+    comes down from above the tool (the transfer from a home pose is not evaluated);
     settle_s: simulated time the placed tool settles before the frame is rendered;
     sample_period_s: time between hold samples; min_contact_force_n: normal force above
     which the functional finger counts as touching the functional part (N);
@@ -62,6 +66,7 @@ class ClosedLoopConfig:
     scene: SceneConfig = field(default_factory=SceneConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     initial_arm: tuple = (-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724)
+    start_above_pregrasp_m: float = 0.15
     settle_s: float = 0.5
     sample_period_s: float = 0.1
     min_contact_force_n: float = 0.05
@@ -179,6 +184,10 @@ class ClosedLoop:
         except (KeypointError, GestureError) as error:
             return failed(f"kgt: {error}", tpc=tpc)
         try:
+            if c.start_above_pregrasp_m > 0.0:
+                start = kgt.pregrasp.copy()
+                start[2, 3] += c.start_above_pregrasp_m
+                backend.physics.set_arm(self.arm.ik.solve(start, np.asarray(c.initial_arm)).joints)
             plan = self.arm.plan_grasp(backend.state().positions, kgt.pregrasp, kgt.wrist)
         except (IkError, TrajectoryRejected) as error:
             return failed(f"arm planning: {error}", tpc=tpc, rms=kgt.rms_residual)
@@ -214,7 +223,7 @@ class ClosedLoop:
 
 
 def summarise(results: list[TrialResult]) -> Mapping[str, dict]:
-    """Per task: trials, FGS (%), mean TPC (%), failure reasons with counts."""
+    """Per task: trials, FGS (%), mean TPC (%), failure reasons (numbers as ``#``) with counts."""
     out: dict[str, dict] = {}
     for result in results:
         entry = out.setdefault(result.task, {"trials": 0, "successes": 0, "tpc_sum": 0.0,
@@ -223,7 +232,7 @@ def summarise(results: list[TrialResult]) -> Mapping[str, dict]:
         entry["successes"] += int(result.fgs)
         entry["tpc_sum"] += result.tpc
         if not result.fgs:
-            key = result.reason.split(";")[0][:120]
+            key = re.sub(r"-?\d+(\.\d+)?", "#", result.reason)[:100]
             entry["failures"][key] = entry["failures"].get(key, 0) + 1
     return {task: {"trials": e["trials"], "fgs_percent": 100.0 * e["successes"] / e["trials"],
                    "tpc_percent": 100.0 * e["tpc_sum"] / e["trials"], "failures": e["failures"]}
