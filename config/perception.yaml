@@ -21,6 +21,7 @@ keypoint_node:
     # built from `backbone`/`image_size` (loud warning, demos only)
     checkpoint: ""
     backbone_weights: ""          # local DINOv2 ViT-S/14 or ViT-B/14 weights (timm or original layout)
+    init_seed: 0                  # seed of an untrained model's random init (reproducible demos)
     backbone: vit_small_patch14_dinov2
     image_size: 448               # multiple of 14
     device: cpu                   # cpu or cuda

@@ -51,6 +51,8 @@ class PredictorConfig:
     depth_on_object_only: read keypoint depth only from object-mask pixels.
     output_frame: frame of the 3D points: the calibration's base frame or camera frame.
     calibration: cell calibration YAML (name in config/ or path) holding the extrinsic.
+    init_seed: torch seed of the random initialisation of an untrained model (no
+        checkpoint), so that demos and tests give the same keypoints every run.
     """
 
     checkpoint: str = ""
@@ -65,6 +67,7 @@ class PredictorConfig:
     depth_on_object_only: bool = True
     output_frame: str = BASE_FRAME
     calibration: str = "cell_calibration.yaml"
+    init_seed: int = 0
 
 
 @dataclass
@@ -176,7 +179,9 @@ class KeypointPredictor:
         if c.checkpoint:
             return load_checkpoint(c.checkpoint, c.backbone_weights, c.device)
         config = CMKAConfig(backbone=BackboneConfig(name=c.backbone, image_size=c.image_size))
-        return build_model(config, c.backbone_weights, c.device)
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(c.init_seed)
+            return build_model(config, c.backbone_weights, c.device)
 
     def parse(self, task: str | Task) -> tuple[Task, int]:
         """Task and affordance class index; :class:`UnknownTaskError` when not usable."""
