@@ -27,4 +27,4 @@ def tiny_model_config():
     from mka_perception.model.selector import SelectorConfig
     return CMKAConfig(backbone=BackboneConfig(image_size=112, depth=3, embed_dim=48, num_heads=2),
                       hff=HFFConfig(mlp_dim=64, feature_dim=64),
-                      selector=SelectorConfig(key_dim=32, keypoint_feature_dim=48, disc_radius_px=10.0))
+                      selector=SelectorConfig(key_dim=32, keypoint_feature_dim=0, disc_radius_px=10.0))

@@ -7,6 +7,13 @@ images of each sample go through the CAM head (``L_cls`` against the image-level
 affordance label) and Extract/PartSelect give ``f_op``; ``L_cos = 1 − cos(f_op, f_gk)``
 for samples with a prototype (the others are counted as skipped).
 
+With ``selector.keypoint_feature_dim = 0`` (the reference configuration) ``f_gk`` is the sum
+of the selected candidates' disc features read from the frozen last backbone layer — the
+space ``f_op`` lives in — with no trainable map in between: ``L_cos`` then falls only when
+the selector picks candidates that look like the exo contact prototype. With a trainable
+projection of trainable HFF features, ``L_cos`` can be lowered by the projection alone
+while the selection stays put (observed: ``L_cos`` 0.54 → 0.23 while KLD got worse).
+
 Optimiser as in the authors' release: SGD with Nesterov momentum; parameter groups with
 the base lr for weights, ×2 for biases, ×10 / ×20 for the head layers' weights / biases
 (the selector and the CAM class conv); StepLR. Each epoch writes ``last.pt`` (inference
@@ -221,11 +228,14 @@ class Trainer:
                                        torch.tensor(exo_labels, device=self.device))
         f_op, f_gk = [], []
         if ego:
-            features = self.model.hff(list(torch.stack([e[2] for e in ego]).transpose(0, 1)))
+            ego_layers = torch.stack([e[2] for e in ego])
+            features = self.model.hff(list(ego_layers.transpose(0, 1)))
+            unprojected = self.model.config.selector.keypoint_feature_dim == 0
             selection = self.model.select(
                 features, torch.stack([torch.as_tensor(e[3].pixels) for e in ego]),
                 torch.stack([torch.as_tensor(e[3].valid) for e in ego]),
-                torch.tensor([e[1] for e in ego], device=self.device), (side, side))
+                torch.tensor([e[1] for e in ego], device=self.device), (side, side),
+                keypoint_map=ego_layers[:, -1] if unprojected else None)
             for row, (position, label, layers, _, saliency) in enumerate(ego):
                 exo_rows = slice(position * k, (position + 1) * k)
                 prototypes = extract_prototypes(exo_features[exo_rows], cams[exo_rows, label], self.config.exo)

@@ -100,13 +100,16 @@ class CMKA(nn.Module):
         return propose_candidates(features, regions, self.config.candidates)
 
     def select(self, features: torch.Tensor, pixels: torch.Tensor, valid: torch.Tensor,
-               affordance: torch.Tensor, image_hw: tuple[int, int], hard: bool = True) -> Selection:
-        """Per-role selection for candidates ``(B, N, 2)`` given in ``image_hw`` pixels."""
+               affordance: torch.Tensor, image_hw: tuple[int, int], hard: bool = True,
+               keypoint_map: torch.Tensor | None = None) -> Selection:
+        """Per-role selection for candidates ``(B, N, 2)`` given in ``image_hw`` pixels;
+        ``keypoint_map`` (optional) is the map the keypoint features / ``f_gk`` are read from."""
         side = float(self.config.backbone.image_size)
         scale = torch.tensor([side / image_hw[1], side / image_hw[0]], device=features.device)
         model_pixels = (pixels.to(features.device).float() + 0.5) * scale - 0.5
         return self.selector(features, model_pixels, valid.to(features.device),
-                             affordance.to(features.device), (int(side), int(side)), hard=hard)
+                             affordance.to(features.device), (int(side), int(side)), hard=hard,
+                             keypoint_map=keypoint_map)
 
     def forward(self, pixel_values: torch.Tensor, pixels: torch.Tensor, valid: torch.Tensor,
                 affordance: torch.Tensor, image_hw: tuple[int, int], hard: bool = True) -> Selection:

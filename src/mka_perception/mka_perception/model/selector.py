@@ -13,6 +13,10 @@ log-probabilities with no candidate used twice (Hungarian). In training, the one
 choice is made straight-through (forward hard, gradient of the softmax), so gradients
 reach the queries, the key/projection layers and the features (HFF).
 Keypoint features ``F_k[r] = sum_n w[r, n] g_n`` and ``f_gk = sum_r proj(F_k[r])`` (Eq. 5).
+``F_k`` may be read from another map than the one that scores the candidates
+(``keypoint_map``, e.g. the frozen backbone layer the exo prototypes live in) and ``proj``
+may be the identity (``keypoint_feature_dim = 0``): then nothing trainable lies between
+the selection and ``f_gk``, so ``L_cos`` can only fall by selecting other candidates.
 
 Rows and columns: a candidate ``(u, v)`` (column, row) is compared with the centre of
 grid cell (row ``i``, column ``j``) at ``((j + 0.5) * cell_w, (i + 0.5) * cell_h)``; see
@@ -33,7 +37,9 @@ from ..errors import NotEnoughCandidatesError
 
 @dataclass
 class SelectorConfig:
-    """``disc_radius_px`` is in pixels of the model input (``image_size`` square)."""
+    """``disc_radius_px`` is in pixels of the model input (``image_size`` square).
+    ``keypoint_feature_dim``: width of ``f_gk`` after ``proj``; 0 = no projection (``f_gk``
+    is the sum of the keypoint features in the space of the map they are read from)."""
 
     key_dim: int = 128
     keypoint_feature_dim: int = 512
@@ -102,7 +108,8 @@ class KeypointSelector(nn.Module):
         self.num_roles = num_roles
         self.queries = nn.Parameter(torch.randn(num_classes, num_roles, self.config.key_dim) * 0.1)
         self.key = nn.Linear(feature_dim, self.config.key_dim)
-        self.proj = nn.Linear(feature_dim, self.config.keypoint_feature_dim)
+        dim = self.config.keypoint_feature_dim
+        self.proj = nn.Linear(feature_dim, dim) if dim else nn.Identity()
 
     def candidate_features(self, features: torch.Tensor, pixels: torch.Tensor,
                            image_hw: tuple[int, int]) -> torch.Tensor:
@@ -113,10 +120,12 @@ class KeypointSelector(nn.Module):
         return weights @ flat
 
     def forward(self, features: torch.Tensor, pixels: torch.Tensor, valid: torch.Tensor,
-                affordance: torch.Tensor, image_hw: tuple[int, int], hard: bool = True) -> Selection:
+                affordance: torch.Tensor, image_hw: tuple[int, int], hard: bool = True,
+                keypoint_map: torch.Tensor | None = None) -> Selection:
         """Select keypoints. ``features`` ``(B, D, h, w)``; ``pixels`` ``(B, N, 2)`` in
         ``image_hw`` pixels (the model input, ``image_size`` square); ``valid`` ``(B, N)``
-        bool; ``affordance`` ``(B,)`` class indices."""
+        bool; ``affordance`` ``(B,)`` class indices; ``keypoint_map`` ``(B, D', h', w')``
+        the keypoint features are read from (default ``features``)."""
         valid = valid.bool()
         g = self.candidate_features(features, pixels, image_hw)                  # (B, N, D)
         keys = self.key(g)                                                        # (B, N, K)
@@ -131,7 +140,8 @@ class KeypointSelector(nn.Module):
                                           for b in range(len(log_probs))]), device=probs.device)
         one_hot = torch.nn.functional.one_hot(index, probs.shape[-1]).to(probs.dtype)
         weights = one_hot + probs - probs.detach() if hard else probs
-        keypoint_features = weights @ g                                           # (B, R, D)
+        disc = g if keypoint_map is None else self.candidate_features(keypoint_map, pixels, image_hw)
+        keypoint_features = weights @ disc                                        # (B, R, D)
         f_gk = self.proj(keypoint_features).sum(dim=1)
         scores = probs.gather(-1, index[..., None])[..., 0]
         return Selection(logits, probs, weights, index, scores, keypoint_features, f_gk)
