@@ -75,10 +75,11 @@ grasp_types:
   6:
     name: large_cylinder_wrap
     finger: index
-    # Bottle, drill body or cup (~60-80 mm diameter): fingers open wide (1000), thumb
-    # opposed (200) so it lands opposite the fingers. Closed: fingers stop around the
-    # large diameter (450), thumb bend 500.
-    preshape: [1000, 1000, 1000, 1000, 1000, 200]
+    # Bottle, drill body or handle, cup (~35-80 mm diameter): fingers open wide (1000),
+    # thumb straight and not opposed (1000) so the part enters the aperture between
+    # thumb and fingers without touching the thumb. Closed: fingers stop around the
+    # part (450), the thumb swings into opposition (200) and bends (500) over it.
+    preshape: [1000, 1000, 1000, 1000, 1000, 1000]
     closed: [450, 450, 450, 450, 500, 200]
   7:
     name: handle_wrap

@@ -23,8 +23,6 @@ def test_a_trial_reports_a_scored_outcome(loop):
     assert result.fgs or result.reason
 
 
-@pytest.mark.xfail(strict=True, reason="open issue: the GT triangle of the lying drill puts the "
-                                       "palm under the table (see docs/sim.md 'Not done')")
 def test_oracle_hold_drill_reaches_80_percent_fgs(loop):
     results = [loop.run_trial("Hold Drill", trial, 0) for trial in range(4)]
     assert summarise(results)["hold_drill"]["fgs_percent"] >= 80.0, [r.reason for r in results]

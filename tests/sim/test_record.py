@@ -36,12 +36,16 @@ def test_recording_reads_back_with_ground_truth(tmp_path):
     sidecar = json.loads((tmp_path / "bag" / GROUND_TRUTH_FILE).read_text())
     assert sidecar == json.loads(json.dumps(document))
     assert [f.stamp_s for f in frames] == pytest.approx([f["stamp_ns"] * 1e-9 for f in sidecar["frames"]])
-    task = sidecar["frames"][0]["tools"]["drill"]["tasks"]["hold_drill"]
-    u, v = np.rint(task["pixels"][0]).astype(int)
-    measured = frames[0].depth_m[v, u]
-    assert measured == pytest.approx(task["camera"][0][2], abs=0.02), "GT functional point on the handle"
+    camera_from_base = np.linalg.inv(sidecar["base_from_camera"])
+    drill = sidecar["frames"][0]["tools"]["drill"]
+    body_top = camera_from_base @ np.array(drill["pose_base"]) @ [0.015, 0.0, 0.254, 1.0]
+    u, v = np.rint((frames[0].intrinsics.k @ body_top[:3])[:2] / body_top[2]).astype(int)
+    assert frames[0].depth_m[v, u] == pytest.approx(body_top[2], abs=0.01), "drill body top seen where its pose puts it"
+    task = drill["tasks"]["hold_drill"]
+    projected = (frames[0].intrinsics.k @ np.array(task["camera"]).T).T
+    np.testing.assert_allclose(task["pixels"], projected[:, :2] / projected[:, 2:], atol=1e-6)
     np.testing.assert_allclose(np.array(task["camera"]),
-                               (np.linalg.inv(sidecar["base_from_camera"])
+                               (camera_from_base
                                 @ np.c_[task["base"], np.ones(3)].T).T[:, :3], atol=1e-9)
 
 

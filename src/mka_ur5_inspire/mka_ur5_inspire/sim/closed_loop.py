@@ -50,15 +50,20 @@ class ClosedLoopConfig:
 
     initial_arm: arm joints at the start of each trial (rad, UR_JOINTS order; default:
     hand pointing down, flange at (0.3, 0, 0.6) m, clear of every tool);
-    start_above_pregrasp_m: when > 0, the trial starts with the flange this far straight
-    above the pre-grasp pose (IK seeded with ``initial_arm``) instead, so the approach leg
-    comes down from above the tool (the transfer from a home pose is not evaluated);
+    start_back_from_pregrasp_m: when > 0, the trial starts with the flange this far behind
+    the pre-grasp pose, on the line from the grasp through the pre-grasp (IK seeded with
+    ``initial_arm``), so the approach leg continues the final approach and comes from clear
+    of the tool (the transfer from a home pose is not evaluated);
     settle_s: simulated time the placed tool settles before the frame is rendered;
     sample_period_s: time between hold samples; min_contact_force_n: normal force above
     which the functional finger counts as touching the functional part (N);
     tpc_radius_m: radius of each role's contact region for TPC; clock_tick_s: simulated
     time one reading of the sequence's clock advances physics; calibration/gestures:
-    config names or paths; approach: KGT pre-grasp/approach settings; planner: arm
+    config names or paths; approach: KGT pre-grasp/approach settings (default axis: in the
+    hand frame H, along the fingers and 22 deg into the palm, through the aperture between
+    the open thumb, 65 mm in front of the palm, and the fingertips, so a handle reaches
+    the palm without touching the thumb; grasp_node's default is straight out of the
+    palm); planner: arm
     trajectory settings (its ``lift_height`` is the lift); sequence: grasp sequence
     tolerances (``poll_period_s`` 0: the clock advances time, no wall-clock sleeping).
     """
@@ -66,7 +71,7 @@ class ClosedLoopConfig:
     scene: SceneConfig = field(default_factory=SceneConfig)
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     initial_arm: tuple = (-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724)
-    start_above_pregrasp_m: float = 0.15
+    start_back_from_pregrasp_m: float = 0.03
     settle_s: float = 0.5
     sample_period_s: float = 0.1
     min_contact_force_n: float = 0.05
@@ -74,7 +79,8 @@ class ClosedLoopConfig:
     clock_tick_s: float = 0.008
     calibration: str = "cell_calibration.yaml"
     gestures: str = "gestures.yaml"
-    approach: ApproachConfig = field(default_factory=ApproachConfig)
+    approach: ApproachConfig = field(
+        default_factory=lambda: ApproachConfig(approach_axis=(0.907, 0.203, 0.37)))
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     sequence: SequenceConfig = field(default_factory=lambda: SequenceConfig(poll_period_s=0.0))
     hand_port: HandPortConfig = field(default_factory=HandPortConfig)
@@ -129,7 +135,8 @@ class ClosedLoop:
     def __init__(self, source: KeypointSource, config: ClosedLoopConfig = ClosedLoopConfig()) -> None:
         self.source, self.config = source, config
         self.tools = load_tools(config.scene.tools_file or None)
-        self.kgt = KgtPlanner.from_files(config.calibration, config.gestures, approach=config.approach)
+        self.kgt = KgtPlanner.from_files(config.calibration, config.gestures,
+                                         approach=config.approach)
         model = Ur5Model()
         self.arm = ArmPlanner(model, config=config.planner)
         self._scenes: dict[str, tuple[CellPhysics, RgbdRenderer | None]] = {}
@@ -155,8 +162,9 @@ class ClosedLoop:
         physics, renderer = self._cell(tool.name)
         mujoco.mj_resetData(physics.model, physics.data)
         rng = np.random.default_rng([seed, trial])
+        yaw_ranges = {tool.name: tool.yaw_range} if tool.yaw_range else None
         pose = sample_tool_poses({tool.name: tool.rest_pose}, c.scene.table_top_z, c.placement,
-                                 rng)[tool.name]
+                                 rng, yaw_ranges)[tool.name]
         backend = MujocoBackend(MujocoBackendConfig(initial_positions=c.initial_arm,
                                                     tools=(tool.name,), realtime=False), physics)
         backend.connect()
@@ -184,9 +192,10 @@ class ClosedLoop:
         except (KeypointError, GestureError) as error:
             return failed(f"kgt: {error}", tpc=tpc)
         try:
-            if c.start_above_pregrasp_m > 0.0:
+            if c.start_back_from_pregrasp_m > 0.0:
                 start = kgt.pregrasp.copy()
-                start[2, 3] += c.start_above_pregrasp_m
+                back = kgt.pregrasp[:3, 3] - kgt.wrist[:3, 3]
+                start[:3, 3] += c.start_back_from_pregrasp_m * back / np.linalg.norm(back)
                 backend.physics.set_arm(self.arm.ik.solve(start, np.asarray(c.initial_arm)).joints)
             plan = self.arm.plan_grasp(backend.state().positions, kgt.pregrasp, kgt.wrist)
         except (IkError, TrajectoryRejected) as error:

@@ -23,8 +23,12 @@ class PlacementConfig:
 
 
 def sample_tool_poses(tools: Mapping[str, np.ndarray], table_top_z: float,
-                      config: PlacementConfig, rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """A 4x4 world pose per tool (name -> its 4x4 rest pose), at least ``min_separation_m`` apart."""
+                      config: PlacementConfig, rng: np.random.Generator,
+                      yaw_ranges: Mapping[str, tuple] | None = None) -> dict[str, np.ndarray]:
+    """A 4x4 world pose per tool (name -> its 4x4 rest pose), at least ``min_separation_m`` apart.
+
+    ``yaw_ranges`` (rad) replaces ``config.yaw_range`` for the tools it names.
+    """
     poses: dict[str, np.ndarray] = {}
     for tool in tools:
         for _ in range(config.max_tries):
@@ -35,7 +39,7 @@ def sample_tool_poses(tools: Mapping[str, np.ndarray], table_top_z: float,
             raise ValueError(f"cannot place {len(tools)} tools {config.min_separation_m} m apart "
                              f"in x {config.x_range}, y {config.y_range}")
         pose = np.eye(4)
-        pose[:3, :3] = Rotation.from_euler("z", rng.uniform(*config.yaw_range)).as_matrix()
+        pose[:3, :3] = Rotation.from_euler("z", rng.uniform(*(yaw_ranges or {}).get(tool, config.yaw_range))).as_matrix()
         pose[:3, 3] = [xy[0], xy[1], table_top_z]
         poses[tool] = pose @ tools[tool]
     return poses

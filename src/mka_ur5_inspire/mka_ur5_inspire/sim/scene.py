@@ -58,7 +58,9 @@ class SceneConfig:
 
     calibration: cell calibration YAML (camera extrinsic, hand mount, hand triangles);
     tools_file: tool spec YAML ("" = packaged); tools: tools to put on the table;
-    table_*: table top height, centre and half extents; timestep: physics step, s.
+    table_*: table top height, centre and half extents; timestep: physics step, s;
+    impratio: friction-to-normal impedance ratio of MuJoCo's elliptic friction cones (>1
+    makes held objects creep less under tangential load, as rubber fingertips do).
     """
 
     calibration: str = "cell_calibration.yaml"
@@ -68,6 +70,7 @@ class SceneConfig:
     table_center_xy: tuple = (0.45, 0.0)
     table_half_xy: tuple = (0.55, 0.6)
     timestep: float = 0.002
+    impratio: float = 10.0
     camera: CameraConfig = field(default_factory=CameraConfig)
     arm: ArmActuation = field(default_factory=ArmActuation)
     hand: HandGeometry = field(default_factory=HandGeometry)
@@ -93,6 +96,8 @@ class SimScene:
 def _add_environment(spec: mujoco.MjSpec, config: SceneConfig) -> None:
     spec.option.timestep = config.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # stiff servos, damped implicitly
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = config.impratio
     spec.visual.global_.offwidth = max(config.camera.width, 640)
     spec.visual.global_.offheight = max(config.camera.height, 480)
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]

@@ -54,12 +54,15 @@ class TaskSpec:
 
 @dataclass(frozen=True)
 class ToolSpec:
-    """A tool: its parts, its tasks and ``rest_pose`` (4x4, tool frame on the table at yaw 0)."""
+    """A tool: its parts, its tasks, ``rest_pose`` (4x4, tool frame on the table at yaw 0)
+    and ``yaw_range`` (rad, the yaws random placements may give it; None = the placement's
+    default), for tools whose grasps the arm reaches only from some sides."""
 
     name: str
     parts: tuple
     tasks: Mapping[str, TaskSpec]
     rest_pose: np.ndarray
+    yaw_range: tuple | None = None
 
     def part(self, name: str) -> PartSpec:
         for part in self.parts:
@@ -105,7 +108,11 @@ def parse_tools(data: Mapping) -> dict[str, ToolSpec]:
         rest_pose = np.eye(4)
         rest_pose[:3, :3] = Rotation.from_euler("xyz", rest.get("rpy", (0, 0, 0))).as_matrix()
         rest_pose[2, 3] = float(rest.get("z", 0.0))
-        tools[tool] = ToolSpec(tool, tuple(parts), tasks, rest_pose)
+        yaw_range = rest.get("yaw_range")
+        if yaw_range is not None and (len(yaw_range) != 2 or yaw_range[0] >= yaw_range[1]):
+            raise ToolSpecError(f"{tool}.rest.yaw_range must be [low, high] rad, got {yaw_range}")
+        tools[tool] = ToolSpec(tool, tuple(parts), tasks, rest_pose,
+                               None if yaw_range is None else tuple(float(v) for v in yaw_range))
     return tools
 
 

@@ -9,20 +9,27 @@
 #   triangle is congruent with the hand's. `functional_part`: where the functional
 #   finger must act (FGS); `grasp_part`: the part the hand holds.
 # rest: how the tool lies on the table at yaw 0 (roll-pitch-yaw of the tool frame, rad,
-#   and the height of its origin above the table top, m); default upright.
+#   and the height of its origin above the table top, m; default upright) and, optionally,
+#   yaw_range: the yaws (rad) random placements may give it (default: the placement's).
+# GT triangles are where the calibrated hand keypoints (= the open-pose index and little
+#   fingertips and the palm base of the simulated hand) are when the hand, in its
+#   pre-shape, holds the part the way the task grasps it.
 drill:
-  rest: {rpy: [1.5708, 0.0, 0.0], z: 0.035}
+  # Stands on its battery; the hand takes the handle from behind (palm towards +x,
+  # index at the top, fingers along -y), so only yaws that turn the back of the drill
+  # towards the robot are in the arm's reach for the final approach.
+  rest: {yaw_range: [-0.5, 3.14159]}
   parts:
     battery: {type: box, size: [0.045, 0.035, 0.02], pos: [0.0, 0.0, 0.02], mass: 0.35, rgba: [0.15, 0.15, 0.15, 1]}
-    handle: {type: cylinder, size: [0.017, 0.055], pos: [0.0, 0.0, 0.095], mass: 0.15, rgba: [0.9, 0.45, 0.05, 1]}
-    body: {type: cylinder, size: [0.032, 0.095], axis: [1, 0, 0], pos: [0.015, 0.0, 0.182], mass: 0.3, rgba: [0.9, 0.45, 0.05, 1]}
-    chuck: {type: cylinder, size: [0.015, 0.02], axis: [1, 0, 0], pos: [0.13, 0.0, 0.182], mass: 0.05, rgba: [0.3, 0.3, 0.3, 1]}
-    trigger: {type: box, size: [0.008, 0.007, 0.012], pos: [0.024, 0.0, 0.13], mass: 0.01, rgba: [0.1, 0.1, 0.1, 1]}
+    handle: {type: cylinder, size: [0.017, 0.075], pos: [0.0, 0.0, 0.115], mass: 0.15, rgba: [0.9, 0.45, 0.05, 1]}
+    body: {type: cylinder, size: [0.032, 0.095], axis: [1, 0, 0], pos: [0.015, 0.0, 0.222], mass: 0.3, rgba: [0.9, 0.45, 0.05, 1]}
+    chuck: {type: cylinder, size: [0.015, 0.02], axis: [1, 0, 0], pos: [0.13, 0.0, 0.222], mass: 0.05, rgba: [0.3, 0.3, 0.3, 1]}
+    trigger: {type: box, size: [0.008, 0.007, 0.012], pos: [0.024, 0.0, 0.165], mass: 0.01, rgba: [0.1, 0.1, 0.1, 1]}
   tasks:
     press_drill: {finger: index, functional_part: trigger, grasp_part: handle,
-                  functional: [0.032, 0.0, 0.13], little_direction: [-0.2, 0.0, -1.0], wrist_direction: [-1.0, 0.0, 0.0]}
+                  functional: [0.032, 0.0, 0.165], little_direction: [-0.2, 0.0, -1.0], wrist_direction: [-1.0, 0.0, 0.0]}
     hold_drill: {finger: index, functional_part: handle, grasp_part: handle,
-                 functional: [0.017, 0.0, 0.12], little_direction: [0.0, 0.0, -1.0], wrist_direction: [-1.0, 0.0, 0.0]}
+                 functional: [0.0, -0.096, 0.135], little_direction: [0.0, 0.0, -1.0], wrist_direction: [0.0, 1.0, 0.0]}
 flashlight:
   parts:
     body: {type: cylinder, size: [0.022, 0.09], axis: [1, 0, 0], pos: [-0.02, 0.0, 0.024], mass: 0.15, rgba: [0.2, 0.25, 0.6, 1]}
