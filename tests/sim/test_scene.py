@@ -100,7 +100,7 @@ def test_depth_matches_the_camera_geometry():
     rgb, depth = renderer.render(physics.data)
     renderer.close()
     assert rgb.shape == (120, 160, 3) and depth.dtype == np.uint16
-    top_of_body = np.array([[0.015, 0.032, 0.182]])  # tool frame; +y is up when lying
+    top_of_body = np.array([[0.015, 0.0, 0.254]])  # tool frame; the drill stands (z up)
     camera = transform_points(invert(scene.calibration.base_from_camera),
                               transform_points(physics.tool_pose("drill"), top_of_body))
     u, v = np.rint(project(camera, renderer.intrinsics)[0]).astype(int)
