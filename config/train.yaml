@@ -12,7 +12,7 @@ mka_train:
     model:
       backbone: {name: vit_small_patch14_dinov2, image_size: 224, depth: 4, embed_dim: 192, num_heads: 3}
       hff: {proj_dim: 0, mlp_dim: 256, feature_dim: 256}
-      selector: {key_dim: 128, keypoint_feature_dim: 192, disc_radius_px: 12.0, temperature: 1.0}
+      selector: {key_dim: 128, keypoint_feature_dim: 0, disc_radius_px: 12.0, temperature: 1.0}   # 0: f_gk in the frozen exo feature space (no shortcut)
     optim:
       lr: 0.01                    # paper: SGD lr 0.01 (release 1e-3); x2 biases, x10/x20 heads
       momentum: 0.9

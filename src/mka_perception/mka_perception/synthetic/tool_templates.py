@@ -45,20 +45,23 @@ TEMPLATES: dict[str, ToolTemplate] = {
          Part("body", "rect", (0.0, -0.35), (1.6, 0.46)),
          Part("head", "rect", (0.95, -0.35), (0.3, 0.26)),
          Part("trigger", "rect", (0.02, 0.0), (0.16, 0.24), 10.0)),
-        {"press": ((0.02, 0.0), (-0.32, 0.65), (-0.5, -0.2))}),
+        {"press": ((0.02, 0.0), (-0.32, 0.65), (-0.5, -0.2)),
+         "hold": ((-0.2, 0.3), (-0.3, 0.72), (-0.72, -0.3))}),
     "flashlight": ToolTemplate(
         "flashlight",
         (Part("body", "rect", (0.0, 0.0), (1.8, 0.4)),
          Part("head", "rect", (0.98, 0.0), (0.28, 0.56)),
          Part("button", "ellipse", (-0.05, -0.14), (0.24, 0.13))),
-        {"click": ((-0.05, -0.14), (-0.7, 0.08), (-0.92, 0.0))}),
+        {"click": ((-0.05, -0.14), (-0.7, 0.08), (-0.92, 0.0)),
+         "hold": ((0.45, 0.12), (-0.15, 0.15), (-0.4, 0.05))}),
     "spraybottle": ToolTemplate(
         "spraybottle",
         (Part("body", "rect", (0.0, 0.3), (0.75, 1.1)),
          Part("handle", "rect", (0.0, -0.34), (0.3, 0.2)),
          Part("head", "rect", (0.05, -0.55), (0.6, 0.26)),
          Part("trigger", "rect", (0.38, -0.36), (0.13, 0.28), -15.0)),
-        {"press": ((0.38, -0.36), (0.05, -0.2), (-0.2, 0.1))}),
+        {"press": ((0.38, -0.36), (0.05, -0.2), (-0.2, 0.1)),
+         "hold": ((0.2, 0.5), (-0.2, 0.65), (-0.25, 0.2))}),
     "hammer": ToolTemplate(
         "hammer",
         (Part("handle", "rect", (0.0, 0.2), (0.22, 1.55)),
@@ -80,7 +83,11 @@ TEMPLATES: dict[str, ToolTemplate] = {
 
 DEFAULT_PAIRS: tuple[str, ...] = (
     "press_drill", "click_flashlight", "press_spraybottle", "hold_hammer", "hold_knife", "grip_kettle",
+    "hold_drill", "hold_flashlight", "hold_spraybottle",
 )
+"""FAH-like tasks. The last three give drill, flashlight and spraybottle a second affordance
+so that the image-level label of an exo image is decided by where the hand is, not by which
+tool it shows — otherwise the CAM (and with it f_op) has no reason to look at the contact."""
 
 def template_for(affordance: str, tool: str) -> ToolTemplate:
     """The template of ``tool``; raises ``KeyError`` naming what exists when the pair is unknown."""
