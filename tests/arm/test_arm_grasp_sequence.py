@@ -111,3 +111,27 @@ def test_hand_stall_at_grasp_aborts_before_lifting(plan):
     assert sequence.run(plan, PRESHAPE, CLOSED) is Phase.FAILED
     assert Phase.LIFTING not in phases
     np.testing.assert_allclose(backend.state().positions, plan.grasp.final_positions, atol=1e-9)
+
+
+class FailingHand(ScriptedHand):
+    """A hand whose bus dies while closing (what a TransportError looks like)."""
+
+    def close_to(self, target, force_limit, timeout_s):
+        if tuple(target) == CLOSED:
+            raise RuntimeError("io_error: /dev/ttyUSB0: Write timeout")
+        return super().close_to(target, force_limit, timeout_s)
+
+
+def test_hand_bus_failure_fails_the_sequence_and_never_lifts(plan):
+    messages = []
+    backend = SimBackend()
+    backend.connect()
+    sequence = GraspSequence(backend, FailingHand(), UR_JOINTS, SequenceConfig(),
+                             on_phase=lambda phase, message, values: messages.append(
+                                 (phase, message)))
+    assert sequence.run(plan, PRESHAPE, CLOSED) is Phase.FAILED
+    phase, message = messages[-1]
+    assert phase is Phase.FAILED and "hand closing_hand failed: RuntimeError: io_error" in message
+    assert Phase.LIFTING not in [p for p, _ in messages]
+    assert not sequence.busy
+    np.testing.assert_allclose(backend.state().positions, plan.grasp.final_positions, atol=1e-9)

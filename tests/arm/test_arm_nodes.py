@@ -141,3 +141,30 @@ def test_stale_joint_states_are_refused(model):
         probe.send_targets(grasp_target(model, (0.05, -0.08, -0.06)))
         assert wait_for(lambda: probe.said("driver_node", "stale"), 10.0)
         assert not probe.planned
+
+
+def test_sigterm_mid_motion_halts_the_arm_before_exit(model):
+    """driver_node handles SIGTERM itself: it commands a hold while DDS still works, so
+    the controller (here fake_arm_node) stops instead of finishing the trajectory."""
+    import signal
+
+    slow = ["--ros-args", "-p", "limits.speed_scale:=0.3"]
+    with ros_harness() as harness, run_node("mka_ur5_inspire", "fake_arm_node"), \
+            run_node("mka_ur5_inspire", "driver_node", slow) as driver:
+        probe = Probe(harness)
+        assert wait_for(lambda: len(probe.joints) > 10, 20.0), "no /joint_states from fake arm"
+        assert wait_for(lambda: probe.wrist.get_subscription_count() > 0, 20.0)
+        assert probe.call(probe.enable, SetBool.Request(data=True)).success
+        far = grasp_target(model, (0.15, 0.2, -0.05))
+        probe.send_targets(far)
+        assert wait_for(lambda: probe.said("driver_node", "approaching_pregrasp"), 10.0)
+        time.sleep(0.5)
+        driver.send_signal(signal.SIGTERM)
+        assert driver.wait(timeout=10.0) == 0
+        time.sleep(0.3)
+        halted = probe.joints[-1].copy()
+        time.sleep(1.0)
+        np.testing.assert_allclose(probe.joints[-1], halted, atol=1e-6)
+        pregrasp = far[:3, 3] + (0.0, 0.0, 0.06)
+        assert np.linalg.norm(model.fk_flange(halted)[:3, 3] - pregrasp) > 0.05, \
+            "the arm went on to the pre-grasp pose after SIGTERM"

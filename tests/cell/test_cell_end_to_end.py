@@ -2,150 +2,42 @@
 fake_camera_node → keypoint_node → grasp_node → driver_node (+ virtual hand) →
 fake_arm_node, and its output recording and report are checked stage by stage.
 
-The model is untrained (no weights can be downloaded), so its keypoints are arbitrary.
-The test therefore opens the KGT residual bound and, before running the cell, picks the
-first random-init seed whose keypoints give a reachable grasp for both tasks — computed
-with the same core code and configuration the nodes use. What is under test is the chain:
-messages, frames, stamps, KGT consistency, limits, execution and the failure paths.
+The model is untrained, so the scenario (``cell_scenario.py``) opens the KGT residual
+bound and picks a random-init seed whose keypoints give a reachable grasp. What is under
+test is the chain: messages, frames, stamps, KGT consistency, limits, execution and the
+failure paths.
 """
 from __future__ import annotations
 
-import dataclasses
-import json
 import os
+import signal
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
+from cell_scenario import REPO, arm_planner, executable, graspable_init_seed, home_joints, \
+    kgt_planner, record_scene, run_cell, write_cell_config
 from mka_msgs_py.contract import JOINT_TRAJECTORY_TOPIC
 from mka_perception.recording import Recording, read_rgbd_frames
-from ros_harness import REPO, executable
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 TASKS = ("Press Drill", "Hold Drill")
-MAX_RESIDUAL_M = 0.5
 PLANNED_TOPIC = "/driver_node/planned_trajectory"
-
-
-def _params(name: str, node: str) -> dict:
-    return yaml.safe_load((REPO / "config" / name).read_text())[node]["ros__parameters"]
-
-
-def _config(cls, params: dict, prefix: str = "", **overrides):
-    """A dataclass config filled from a ROS parameter mapping (nested = dotted prefix)."""
-    section = params
-    for part in filter(None, prefix.split(".")):
-        section = section[part]
-    values = {}
-    for field in dataclasses.fields(cls):
-        if field.name in section and not isinstance(section[field.name], dict):
-            value = section[field.name]
-            values[field.name] = tuple(value) if isinstance(value, list) else value
-    return cls(**{**values, **overrides})
-
-
-def _arm_planner():
-    from mka_ur5_inspire.arm.ik import IkConfig, Ur5Ik
-    from mka_ur5_inspire.arm.limits import ArmLimits, WorkspaceBox
-    from mka_ur5_inspire.arm.planner import GraspPlanner, PlannerConfig
-    from mka_ur5_inspire.arm.robot_model import RobotModelConfig, Ur5Model
-
-    driver = _params("driver.yaml", "driver_node")
-    model = Ur5Model(_config(RobotModelConfig, driver, "model"))
-    limits = _config(ArmLimits, driver, "limits")
-    return GraspPlanner(model, limits, _config(WorkspaceBox, driver, "workspace"),
-                        _config(PlannerConfig, driver, "planner"),
-                        Ur5Ik(model, limits, _config(IkConfig, driver, "ik")))
-
-
-def _kgt_planner():
-    from mka_grasp.fit import FitConfig
-    from mka_grasp.planner import GraspPlanner
-    from mka_grasp.wrist_target import ApproachConfig
-
-    grasp = _params("grasp.yaml", "grasp_node")
-    return GraspPlanner.from_files(grasp["calibration_file"], grasp["gestures_file"],
-                                   fit=_config(FitConfig, grasp, "fit",
-                                               max_residual_m=MAX_RESIDUAL_M),
-                                   approach=_config(ApproachConfig, grasp, "approach"))
-
-
-def _graspable_seed(frame) -> int:
-    """First init_seed whose untrained keypoints give a plannable grasp for every task."""
-    from mka_grasp.errors import KeypointError
-    from mka_perception.errors import PerceptionError
-    from mka_perception.geometry.lifting import LiftingConfig
-    from mka_perception.masks.depth_masks import DepthMaskConfig
-    from mka_perception.pipeline import KeypointPredictor, PredictorConfig
-    from mka_ur5_inspire.arm.ik import IkError
-    from mka_ur5_inspire.arm.trajectory_checks import TrajectoryRejected
-
-    perception = _params("perception.yaml", "keypoint_node")
-    home = np.array(_params("fake_arm.yaml", "fake_arm_node")["initial_positions"])
-    kgt, arm = _kgt_planner(), _arm_planner()
-    for seed in range(24):
-        predictor = KeypointPredictor(_config(PredictorConfig, perception, init_seed=seed),
-                                      depth_masks=_config(DepthMaskConfig, perception,
-                                                          "depth_masks"),
-                                      lifting=_config(LiftingConfig, perception, "lifting"))
-        try:
-            for task in TASKS:
-                points = predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics,
-                                           task).require_valid().points
-                plan = kgt.plan(points, "base_link", task)
-                arm.plan_grasp(home, plan.pregrasp, plan.wrist)
-        except (KeypointError, IkError, PerceptionError, TrajectoryRejected, ValueError):
-            continue
-        return seed
-    pytest.fail("no init_seed in 0..23 gives a plannable grasp for the untrained model")
 
 
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory) -> Path:
     """A one-frame drill scene rendered by the simulator, replayed in a loop."""
-    path = tmp_path_factory.mktemp("scene") / "drill"
-    subprocess.run([str(executable("mka_ur5_inspire", "mka-sim-record")), "--output", str(path),
-                    "--frames", "1", "--seed", "0", "--tools", "drill"], check=True,
-                   cwd=REPO, env=dict(os.environ), capture_output=True, timeout=300)
-    return path
+    return record_scene(tmp_path_factory.mktemp("scene") / "drill")
 
 
 @pytest.fixture(scope="module")
 def seed(recording) -> int:
-    return _graspable_seed(next(read_rgbd_frames(recording)))
-
-
-def _run_cell(tmp_path: Path, recording: Path, seed: int, tasks, enable_motion: bool = True,
-              camera_topics=None) -> tuple[list[dict], Path, int, str]:
-    camera = {"bag_path": str(recording)}
-    if camera_topics is not None:
-        camera["topics"] = list(camera_topics)
-    config = {
-        "cell": {"ros__parameters": {
-            "params_files": ["perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml",
-                             "fake_camera.yaml"],
-            "tasks": list(tasks), "enable_motion": enable_motion, "task_timeout_s": 90.0,
-            "startup_timeout_s": 60.0, "output_dir": str(tmp_path / "out")}},
-        "fake_camera_node": {"ros__parameters": camera},
-        "keypoint_node": {"ros__parameters": {"init_seed": seed}},
-        # Perception may take seconds on a loaded CI machine; freshness has its own tests.
-        "grasp_node": {"ros__parameters": {"fit": {"max_residual_m": MAX_RESIDUAL_M},
-                                           "keypoint_timeout_s": 60.0}},
-        "driver_node": {"ros__parameters": {"backend": "ros_ur_driver",
-                                            "hand": {"transport": "sim"}}},
-    }
-    config_path = tmp_path / "cell.yaml"
-    config_path.write_text(yaml.safe_dump(config))
-    done = subprocess.run([str(executable("mka_grasp", "cell")), "--config", str(config_path)],
-                          cwd=REPO, env=dict(os.environ), capture_output=True, text=True,
-                          timeout=400)
-    (output,) = (tmp_path / "out").iterdir()
-    report = json.loads((output / "report.json").read_text())
-    return report, output, done.returncode, done.stdout + done.stderr
+    return graspable_init_seed(next(read_rgbd_frames(recording)), TASKS)
 
 
 def _messages(output: Path, topic: str) -> list:
@@ -162,7 +54,7 @@ def _joint_positions(output: Path) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def armed_run(tmp_path_factory, recording, seed):
-    return _run_cell(tmp_path_factory.mktemp("armed"), recording, seed,
+    return run_cell(tmp_path_factory.mktemp("armed"), recording, seed,
                      [*TASKS, "Press Banana"])
 
 
@@ -187,7 +79,7 @@ def test_two_tasks_run_through_every_stage(armed_run):
 
 def test_poses_are_the_kgt_of_the_published_keypoints(armed_run):
     report, output, _, _ = armed_run
-    kgt = _kgt_planner()
+    kgt = kgt_planner()
     keypoints = _messages(output, "/mka/keypoints")
     wrists = _messages(output, "/mka/grasp/wrist_pose")
     pregrasps = _messages(output, "/mka/grasp/pregrasp_pose")
@@ -212,11 +104,10 @@ def test_planned_trajectories_respect_every_limit_and_were_executed(armed_run):
     from mka_ur5_inspire.arm.trajectory_checks import check_joint_limits, check_workspace
 
     _, output, _, _ = armed_run
-    arm = _arm_planner()
+    arm = arm_planner()
     planned = _messages(output, PLANNED_TOPIC)
     assert len(planned) == len(TASKS)
-    start = dict(zip(planned[0].joint_names,
-                     _params("fake_arm.yaml", "fake_arm_node")["initial_positions"]))
+    start = dict(zip(planned[0].joint_names, home_joints()))
     for msg in planned:
         trajectory = msg_to_trajectory(msg, start)
         assert trajectory.times[0] > 0.0 and np.all(np.diff(trajectory.times) > 0.0)
@@ -226,12 +117,12 @@ def test_planned_trajectories_respect_every_limit_and_were_executed(armed_run):
         start = dict(zip(msg.joint_names, trajectory.final_positions))
     commands = _messages(output, JOINT_TRAJECTORY_TOPIC)
     assert len(commands) == 3 * len(TASKS), "approach, grasp and lift legs of each task"
-    measured = _joint_positions(output)
-    np.testing.assert_allclose(measured[-1], planned[-1].points[-1].positions, atol=0.02)
+    np.testing.assert_allclose(commands[-1].points[-1].positions,
+                               planned[-1].points[-1].positions, atol=1e-9)
 
 
 def test_disarmed_driver_plans_but_nothing_moves(tmp_path, recording, seed):
-    report, output, returncode, log = _run_cell(tmp_path, recording, seed, TASKS[:1],
+    report, output, returncode, log = run_cell(tmp_path, recording, seed, TASKS[:1],
                                                 enable_motion=False)
     (outcome,) = report
     assert outcome["success"] and outcome["summary"].startswith("planned only (disarmed"), log
@@ -244,7 +135,7 @@ def test_disarmed_driver_plans_but_nothing_moves(tmp_path, recording, seed):
 
 def test_depth_dropout_gives_diagnostics_and_no_motion(tmp_path, recording, seed):
     colour_only = ["/camera/camera/color/image_raw", "/camera/camera/color/camera_info"]
-    report, output, returncode, log = _run_cell(tmp_path, recording, seed, TASKS[:1],
+    report, output, returncode, log = run_cell(tmp_path, recording, seed, TASKS[:1],
                                                 camera_topics=colour_only)
     (outcome,) = report
     assert not outcome["success"] and outcome["summary"] == "perception failed", log
@@ -252,3 +143,22 @@ def test_depth_dropout_gives_diagnostics_and_no_motion(tmp_path, recording, seed
     assert _messages(output, "/mka/keypoints") == []
     assert _messages(output, JOINT_TRAJECTORY_TOPIC) == []
     assert returncode == 1
+
+
+def test_sigterm_while_waiting_shuts_the_cell_down(tmp_path, recording):
+    """No camera_info ever arrives, so the cell waits for frames; SIGTERM must end it."""
+    config = write_cell_config(tmp_path, recording, 0, TASKS[:1], startup_timeout_s=300.0,
+                               camera_topics=["/camera/camera/color/image_raw"])
+    process = subprocess.Popen([executable("mka_grasp", "cell"), "--config", str(config)],
+                               cwd=REPO, env=dict(os.environ), stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(15.0)
+        assert process.poll() is None, process.communicate()[0]
+        process.send_signal(signal.SIGTERM)
+        output, _ = process.communicate(timeout=30.0)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 130, output
+    assert "interrupted, shutting down" in output

@@ -139,3 +139,26 @@ def test_concurrent_callers_are_serialised(bus):
         thread.join(timeout=10)
     assert not errors and results == [(1000,) * 6] * 40
     assert transport.failed_attempts == 0
+
+
+def test_write_timeout_is_retried_not_fatal(bus):
+    """pyserial raises SerialTimeoutException when a write outlives write_timeout, even
+    after writing every byte; one such attempt must be retried like a lost reply."""
+    import serial
+
+    _, _, transport = bus
+    write, calls = transport._port.write, []
+
+    def slow_once(data):
+        calls.append(data)
+        if len(calls) == 1:
+            raise serial.SerialTimeoutException("Write timeout")
+        return write(data)
+
+    transport._port.write = slow_once
+    assert angles(transport) == (1000,) * 6
+    assert len(calls) == 2 and transport.failed_attempts == 1
+    transport._port.write = lambda data: (_ for _ in ()).throw(
+        serial.SerialTimeoutException("Write timeout"))
+    with pytest.raises(TransportError, match="write_timeout|Write timeout"):
+        angles(transport)

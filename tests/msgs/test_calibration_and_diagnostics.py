@@ -65,3 +65,24 @@ def test_diagnostics_builders():
     assert make_array([status]).status[0].message == "degenerate keypoints"
     with pytest.raises(ValueError, match="diagnostic level"):
         make_status("x", 7, "bad")
+
+
+def test_config_from_parameters_matches_node_declaration():
+    from dataclasses import dataclass
+
+    from mka_msgs_py.config import config_from_parameters, node_parameters
+
+    @dataclass(frozen=True)
+    class Fit:
+        max_residual_m: float = 0.02
+        axis: tuple = (0.0, 0.0, 1.0)
+        name: str = "x"
+
+    params = {"fit": {"max_residual_m": 0.05, "axis": [1.0, 0.0, 0.0]}, "other": 3}
+    assert config_from_parameters(Fit, params, "fit") == Fit(0.05, (1.0, 0.0, 0.0), "x")
+    assert config_from_parameters(Fit, params, "fit", name="y").name == "y"
+    assert config_from_parameters(Fit, params) == Fit()
+    grasp = node_parameters("grasp.yaml", "grasp_node")
+    assert grasp["calibration_file"] == "cell_calibration.yaml"
+    with pytest.raises(ValueError, match="no 'nobody: ros__parameters:' section"):
+        node_parameters("grasp.yaml", "nobody")

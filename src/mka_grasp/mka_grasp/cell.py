@@ -1,7 +1,8 @@
 """cell: the whole MKA cell in one process (``ros2 run mka_grasp cell``).
 
 Composes fake_camera_node (bag replay) → keypoint_node → grasp_node → driver_node (+ the
-Inspire hand) → fake_arm_node in one multi-threaded executor, with every parameter from
+Inspire hand) → fake_arm_node in one process, each node spun by its own executor thread
+(:class:`NodeSpinners`), with every parameter from
 the YAML files named in ``config/cell.yaml``, then plays the scenario: wait for frames
 and joint states, arm the driver if asked, send each task, follow it to its end
 (:class:`~mka_grasp.cell_monitor.TaskMonitor`), print a report and write the report
@@ -27,7 +28,8 @@ import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, PoseStamped
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo, Image, JointState
@@ -41,7 +43,8 @@ from mka_msgs_py.contract import (BASE_FRAME, CAMERA_INFO_TOPIC, HAND_COMMAND_TO
                                   TASK_TOPIC, WRIST_POSE_TOPIC)
 from mka_msgs_py.diagnostics import status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
-from mka_msgs_py.node_tools import camera_qos, declare_config, task_qos
+from mka_msgs_py.node_tools import (camera_qos, declare_config, install_signal_halt,
+                                    spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 
 from .cell_monitor import TaskMonitor
@@ -76,6 +79,23 @@ class CellConfig:
     grasp_node: str = "/grasp_node"
     planned_trajectory_topic: str = "/driver_node/planned_trajectory"
     base_frame: str = BASE_FRAME
+
+
+class CellInterrupted(Exception):
+    """rclpy was shut down (Ctrl-C, SIGTERM) while the scenario waited."""
+
+
+def wait_until(node: Node, condition, timeout_s: float, period_s: float = 0.05) -> bool:
+    """Poll ``condition`` until true or ``timeout_s``; raises :class:`CellInterrupted` as
+    soon as the node's context is shut down, so a signal always ends the scenario."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if not node.context.ok():
+            raise CellInterrupted()
+        if condition():
+            return True
+        time.sleep(period_s)
+    return bool(condition())
 
 
 def _node_classes(real: bool) -> list[type]:
@@ -156,10 +176,7 @@ class CellSupervisor(Node):
             self.get_logger().error(f"{self._enable.srv_name} not available")
             return False
         future = self._enable.call_async(SetBool.Request(data=True))
-        deadline = time.monotonic() + timeout_s
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        return bool(future.done() and future.result().success)
+        return wait_until(self, future.done, timeout_s) and bool(future.result().success)
 
     def run_task(self, task: str, timeout_s: float):
         """Send ``task`` and block until the cell finished it (or the timeout)."""
@@ -169,9 +186,7 @@ class CellSupervisor(Node):
             self.monitor = TaskMonitor(task, names)
             self.overlay = None
         self._task_pub.publish(String(data=task))
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and not self.monitor.outcome.finished:
-            time.sleep(0.05)
+        wait_until(self, lambda: self.monitor.outcome.finished, timeout_s)
         with self._lock:
             if not self.monitor.outcome.finished:
                 self.monitor.timeout()
@@ -179,8 +194,16 @@ class CellSupervisor(Node):
         return outcome
 
 
+IMAGE_QUEUE = 10
+MESSAGE_QUEUE = 1000
+
+
 class TopicRecorder:
-    """Writes every topic of the graph, as raw CDR, into a new rosbag2 folder."""
+    """Writes every topic of the graph, as raw CDR, into a new rosbag2 folder.
+
+    Queues are deep for small messages (joint states come at 125 Hz and a busy process
+    must not drop them) and short for images (about 1 MB each).
+    """
 
     def __init__(self, node: Node, path: Path) -> None:
         from mka_perception.fake_camera_node import message_class
@@ -202,7 +225,9 @@ class TopicRecorder:
                 cls = self._message_class(msgtype)
             except (ImportError, AttributeError, ValueError):
                 continue
-            self._node.create_subscription(cls, topic, self._keeper(topic, msgtype), 50, raw=True)
+            depth = IMAGE_QUEUE if msgtype == "sensor_msgs/msg/Image" else MESSAGE_QUEUE
+            self._node.create_subscription(cls, topic, self._keeper(topic, msgtype), depth,
+                                           raw=True)
             self._subscribed.add(topic)
 
     def _keeper(self, topic: str, msgtype: str):
@@ -217,6 +242,36 @@ class TopicRecorder:
             if self._open:
                 self._open = False
                 self._writer.__exit__(None, None, None)
+
+
+class NodeSpinners:
+    """Spins every node of the cell in its own executor and thread, in this one process.
+
+    One shared executor rebuilds the wait set of every node on each wake-up; with joint
+    states at 125 Hz that Python work starves the GIL and slows perception several
+    times over. Per-node executors wait in C, wake only for their own node, and a long
+    inference in keypoint_node never delays the arm's joint states.
+    """
+
+    def __init__(self) -> None:
+        self._executors: list[SingleThreadedExecutor] = []
+        self._threads: list[threading.Thread] = []
+
+    def start(self, nodes: list[Node]) -> None:
+        for node in nodes:
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            thread = threading.Thread(target=spin_until_shutdown, args=(executor,),
+                                      name=f"spin-{node.get_name()}", daemon=True)
+            thread.start()
+            self._executors.append(executor)
+            self._threads.append(thread)
+
+    def shutdown(self) -> None:
+        for executor in self._executors:
+            executor.shutdown(timeout_sec=2.0)
+        for thread in self._threads:
+            thread.join(timeout=2.0)
 
 
 def _params_files(config_path: Path) -> list[Path]:
@@ -271,10 +326,8 @@ def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder]):
     """Wait for the graph, arm, run every task; returns (outcomes, overlays by task index)."""
     config = supervisor.config
     log = supervisor.get_logger()
-    deadline = time.monotonic() + config.startup_timeout_s
-    while time.monotonic() < deadline and not (supervisor.frames_seen
-                                               and supervisor.joint_states_seen):
-        time.sleep(0.1)
+    wait_until(supervisor, lambda: supervisor.frames_seen and supervisor.joint_states_seen,
+               config.startup_timeout_s)
     if not supervisor.joint_states_seen:
         log.warning("no /joint_states yet: the driver will refuse to move")
     if recorder is not None:
@@ -301,23 +354,23 @@ def main(argv: Optional[list[str]] = None) -> int:
         print(f"cell: {error}", file=sys.stderr)
         return 2
     init_args = ["--ros-args", *(a for f in files for a in ("--params-file", str(f)))]
-    rclpy.init(args=[sys.argv[0], *init_args, *ros_args])
+    rclpy.init(args=[sys.argv[0], *init_args, *ros_args],
+               signal_handler_options=SignalHandlerOptions.NO)
     overrides = _overrides(args)
     nodes: list[Node] = []
-    executor = MultiThreadedExecutor(num_threads=8)
+    spinners = NodeSpinners()
     recorder = None
     try:
         for cls in (*_node_classes(args.real), CellSupervisor):
             nodes.append(cls(parameter_overrides=overrides.get(cls, [])))
-            executor.add_node(nodes[-1])
         supervisor = nodes[-1]
+        install_signal_halt(lambda: [node.halt() for node in nodes if hasattr(node, "halt")])
         output = Path(supervisor.config.output_dir) if supervisor.config.output_dir else None
         if output is not None and supervisor.config.record:
             output = output / time.strftime("%Y%m%d-%H%M%S")
             output.mkdir(parents=True, exist_ok=True)
             recorder = TopicRecorder(supervisor, output / "recording")
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
+        spinners.start(nodes)
         outcomes, overlays = run_scenario(supervisor, recorder)
         report = format_report(outcomes, supervisor.config.base_frame)
         print(report, flush=True)
@@ -325,13 +378,14 @@ def main(argv: Optional[list[str]] = None) -> int:
             _write_outputs(output, outcomes, overlays, report)
             print(f"outputs in {output}", flush=True)
         return 0 if all(outcome.success for outcome in outcomes) else 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except (KeyboardInterrupt, ExternalShutdownException, CellInterrupted):
+        print("cell: interrupted, shutting down", file=sys.stderr)
         return 130
     except (ValueError, FileNotFoundError, RuntimeError) as error:
         print(f"cell: cannot run: {error}", file=sys.stderr)
         return 2
     finally:
-        executor.shutdown(timeout_sec=2.0)
+        spinners.shutdown()
         if recorder is not None:
             recorder.close()
         for node in nodes:

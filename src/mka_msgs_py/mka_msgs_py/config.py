@@ -1,10 +1,14 @@
 """Locating the cell's YAML files: explicit path, ament share, or the source tree."""
 from __future__ import annotations
 
+import dataclasses
 import os
 from pathlib import Path
+from typing import Any, Mapping, Type, TypeVar
 
 import yaml
+
+C = TypeVar("C")
 
 PACKAGE = "mka_msgs_py"
 _SOURCE_CONFIG = Path(__file__).resolve().parents[3] / "config"
@@ -54,3 +58,32 @@ def load_yaml(name_or_path: str) -> dict:
     if not isinstance(data, dict):
         raise ValueError(f"{path} must hold a YAML mapping, got {type(data).__name__}")
     return data
+
+
+def node_parameters(name_or_path: str, node: str) -> dict:
+    """The ``<node>: ros__parameters:`` mapping of a parameter YAML file."""
+    data = load_yaml(name_or_path)
+    try:
+        return dict(data[node]["ros__parameters"])
+    except (KeyError, TypeError):
+        raise ValueError(f"{resolve_config(name_or_path)} has no '{node}: ros__parameters:' "
+                         "section") from None
+
+
+def config_from_parameters(config_type: Type[C], parameters: Mapping[str, Any], prefix: str = "",
+                           **overrides: Any) -> C:
+    """Fill a dataclass config from a ROS parameter mapping, the way nodes declare it.
+
+    ``prefix`` names a nested group (``"fit"`` for ``fit: {max_residual_m: ...}``); lists
+    become tuples; fields absent from the mapping keep their defaults; ``overrides`` win.
+    Lets scripts and tests build the exact configuration a node would run with.
+    """
+    section: Any = parameters
+    for part in filter(None, prefix.split(".")):
+        section = section.get(part, {})
+    values = {}
+    for field in dataclasses.fields(config_type):
+        value = section.get(field.name) if isinstance(section, Mapping) else None
+        if value is not None and not isinstance(value, Mapping):
+            values[field.name] = tuple(value) if isinstance(value, list) else value
+    return config_type(**{**values, **overrides})

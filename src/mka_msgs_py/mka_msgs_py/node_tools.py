@@ -6,7 +6,11 @@ never imports it.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Mapping, Type, TypeVar
+import signal
+from typing import Any, Callable, Mapping, Type, TypeVar
+
+import rclpy
+from rclpy.executors import Executor
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, DurabilityPolicy
@@ -89,3 +93,32 @@ class DiagnosticsReporter:
             self._node.get_logger().warning(message)
         else:
             self._node.get_logger().error(message)
+
+
+def install_signal_halt(halt: Callable[[], None]) -> None:
+    """On SIGINT/SIGTERM run ``halt()`` while rclpy still works, then shut rclpy down.
+
+    rclpy's own handlers shut the context down inside the signal, so a node could no
+    longer publish the stop that halts a moving arm. Call ``rclpy.init(...,
+    signal_handler_options=SignalHandlerOptions.NO)`` first and spin with
+    :func:`spin_until_shutdown`, which returns to Python often enough for the handler.
+    """
+    def handler(signum: int, frame: Any) -> None:
+        try:
+            halt()
+        finally:
+            rclpy.try_shutdown()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, handler)
+
+
+def spin_until_shutdown(executor: Executor, period_s: float = 0.1) -> None:
+    """Spin ``executor`` until its context is shut down, waking every ``period_s``."""
+    context = executor.context
+    while context.ok():
+        try:
+            executor.spin_once(timeout_sec=period_s)
+        except Exception:
+            if context.ok():
+                raise  # a real failure; otherwise the wait set lost a race with shutdown

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
@@ -30,7 +31,8 @@ from trajectory_msgs.msg import JointTrajectory
 from mka_msgs_py.contract import (BASE_FRAME, HAND_COMMAND_TOPIC, PREGRASP_POSE_TOPIC, UR_JOINTS,
                                   WRIST_POSE_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, stamp_to_sec
+from mka_msgs_py.node_tools import (DiagnosticsReporter, declare_config, install_signal_halt,
+                                    spin_until_shutdown, stamp_to_sec)
 from mka_msgs_py.poses import pose_to_matrix
 
 from .arm.backend import BackendError, backend_class
@@ -212,8 +214,13 @@ class DriverNode(Node):
             plan, request.preshape, request.close))
         self._worker.start()
 
-    def destroy_node(self) -> None:
+    def halt(self) -> None:
+        """Stop the arm now (the backend commands a hold); safe from a signal handler."""
         self.sequence.stop()
+
+    def destroy_node(self) -> None:
+        if self.context.ok():
+            self.halt()
         if self._worker is not None:
             self._worker.join(timeout=2.0)
         if self.hand is not None:
@@ -222,14 +229,13 @@ class DriverNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = DriverNode()
+    install_signal_halt(node.halt)
     executor = MultiThreadedExecutor(num_threads=2)
     executor.add_node(node)
     try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        spin_until_shutdown(executor)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -156,7 +156,11 @@ class GraspSequence:
 
     def _hand_step(self, action: Callable[[], object], accepted: Sequence[str]) -> None:
         self._check_stop()
-        result = action()
+        try:
+            result = action()
+        except Exception as error:  # a bus fault, a refused value: abort, never leave the arm
+            raise SequenceError(f"hand {self.phase.value} failed: {type(error).__name__}: "
+                                f"{error}") from error
         self._check_stop()
         outcome = getattr(result, "outcome", None)
         if outcome not in accepted:

@@ -75,6 +75,13 @@ class SerialTransport:
                 reason, detail = error.reason, error.detail
                 self.failed_attempts += 1
                 continue
+            except serial.SerialTimeoutException as error:
+                # pyserial raises this when the write call outlives write_timeout, even
+                # with every byte written (a busy process can hold the thread that long):
+                # a failed attempt, retried like a lost reply.
+                reason, detail = "write_timeout", str(error)
+                self.failed_attempts += 1
+                continue
             except (serial.SerialException, OSError) as error:
                 raise TransportError("io_error", f"{settings.port}: {error}") from error
             if frame is not None:
