@@ -63,7 +63,7 @@ def test_two_tasks_run_through_every_stage(armed_run):
     first, second, unknown = report
     for outcome in (first, second):
         assert outcome["success"], (outcome, log[-3000:])
-        assert outcome["summary"] == "grasped and lifted"
+        assert outcome["summary"] == "sequence completed: hand closed, arm lifted"
         assert outcome["driver_phases"] == ["opening_hand", "preshaping_hand",
                                             "approaching_pregrasp", "descending_to_grasp",
                                             "closing_hand", "lifting", "done_holding"]

@@ -34,7 +34,8 @@ def test_full_grasp_succeeds_only_after_this_sequence_ends():
         monitor.on_diagnostic("/driver_node", OK, f"{phase}: ...", {"phase": phase})
     monitor.on_joint_state([0.1] * 5 + [0.12])
     outcome = monitor.outcome
-    assert outcome.finished and outcome.success and outcome.summary == "grasped and lifted"
+    assert outcome.finished and outcome.success
+    assert outcome.summary == "sequence completed: hand closed, arm lifted"
     assert outcome.driver_phases[-1] == "done_holding"
     assert outcome.rms_residual_m == 0.004
     assert outcome.perception_timings_s == {"backbone": 0.4, "total": 0.6}

@@ -135,7 +135,7 @@ class TaskMonitor:
                 return  # the previous task's terminal phase, before this sequence started
             self.outcome.driver_phases.append(phase)
             if phase == "done_holding":
-                self._finish(True, "grasped and lifted")
+                self._finish(True, "sequence completed: hand closed, arm lifted")
             else:
                 self.outcome.errors.append(f"driver: {message}")
                 self._finish(False, f"grasp sequence {phase}")
