@@ -1,6 +1,6 @@
 """Run benchmark scripts one after another and merge the JSON objects they print.
 
-Each script prints one JSON object per result line on stdout. A script that fails or
+Each script prints one or more JSON objects (one-line or pretty-printed) on stdout. A script that fails or
 prints no JSON is recorded with its exit code and the tail of its output, so one broken
 benchmark never hides the others.
 """
@@ -15,6 +15,21 @@ import time
 from pathlib import Path
 
 
+def json_objects(text: str) -> list[dict]:
+    """Every top-level JSON object in ``text`` (one-line or pretty-printed), in order."""
+    decoder, objects, index = json.JSONDecoder(), [], 0
+    while (index := text.find("{", index)) != -1:
+        try:
+            value, end = decoder.raw_decode(text, index)
+        except json.JSONDecodeError:
+            index += 1
+            continue
+        if isinstance(value, dict):
+            objects.append(value)
+        index = end
+    return objects
+
+
 def run_script(path: Path, timeout_s: float) -> dict:
     started = time.monotonic()
     try:
@@ -22,14 +37,7 @@ def run_script(path: Path, timeout_s: float) -> dict:
                               timeout=timeout_s)
     except subprocess.TimeoutExpired:
         return {"script": path.name, "ok": False, "error": f"timed out after {timeout_s} s"}
-    results = []
-    for line in done.stdout.splitlines():
-        line = line.strip()
-        if line.startswith("{"):
-            try:
-                results.append(json.loads(line))
-            except json.JSONDecodeError:
-                continue
+    results = json_objects(done.stdout)
     entry = {"script": path.name, "ok": done.returncode == 0 and bool(results),
              "wall_s": round(time.monotonic() - started, 2), "results": results}
     if not entry["ok"]:
