@@ -132,3 +132,34 @@ def test_on_a_recording_replayed_by_fake_camera_node(checkpoint, tmp_path):
     assert keypoints.header.frame_id == CAMERA_FRAME
     points = pose_array_to_keypoints(keypoints)
     assert np.isfinite(points).all() and (points[:, 2] > 0.4).all() and (points[:, 2] < 1.0).all()
+
+
+def test_bundled_recording_one_task_gives_exactly_one_pose_array(checkpoint):
+    """The repo's demo recording through fake_camera_node: one task message, one answer."""
+    from ros_harness import REPO
+
+    bag = REPO / "tests" / "fixtures" / "recordings" / "demo"
+    with ros_harness() as ros:
+        listener = Listener(ros)
+        infos = []
+        listener.node.create_subscription(CameraInfo, CAMERA_INFO_TOPIC, infos.append,
+                                          camera_qos())
+        node_args = ["--ros-args", "-p", f"checkpoint:={checkpoint}"]
+        camera_args = ["--ros-args", "-p", f"bag_path:={bag}", "-p", "loop:=true"]
+        with run_node("mka_perception", "keypoint_node", node_args), \
+                run_node("mka_perception", "fake_camera_node", camera_args):
+            assert listener.wait_ready()
+            assert wait_for(lambda: len(infos) >= 3, timeout=30.0), "recording not replayed"
+            for _ in range(20):  # until the node's own subscriptions have frames
+                listener.send("Press Drill")
+                if listener.wait_status(OK, "press_drill", timeout=5.0):
+                    break
+            else:
+                pytest.fail(f"no keypoints: {[s.message for s in listener.diagnostics]}")
+            wait_for(lambda: False, timeout=2.0)
+        assert len(listener.keypoints) == 1, "a refused request publishes nothing, one answers once"
+        keypoints = listener.keypoints[0]
+    assert keypoints.header.frame_id == BASE_FRAME
+    points = pose_array_to_keypoints(keypoints)
+    assert np.isfinite(points).all()
+    assert (points[:, 2] > -0.01).all() and (points[:, 2] < 0.5).all(), "on the tool, above the table"
