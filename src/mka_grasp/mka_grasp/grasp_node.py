@@ -9,9 +9,7 @@ import sys
 from dataclasses import dataclass
 from typing import Optional
 
-import rclpy
 from geometry_msgs.msg import PoseArray, PoseStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -19,7 +17,8 @@ from visualization_msgs.msg import MarkerArray
 
 from mka_msgs_py import contract
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, declare_config, task_qos
+from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, declare_config, run_node_main,
+                                    task_qos)
 from mka_msgs_py.poses import make_pose_stamped, pose_array_to_keypoints
 from mka_msgs_py.tasks import Task
 
@@ -148,24 +147,7 @@ class GraspNode(Node):
 
 
 def main(args: Optional[list[str]] = None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = GraspNode()
-    except (ValueError, FileNotFoundError) as error:
-        rclpy.logging.get_logger("grasp_node").fatal(f"cannot start: {error}")
-        rclpy.try_shutdown()
-        return 1
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        if rclpy.ok():
-            raise  # a real failure; otherwise the wait set lost a race with a SIGTERM shutdown
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node_main(GraspNode, "grasp_node", args)
 
 
 if __name__ == "__main__":

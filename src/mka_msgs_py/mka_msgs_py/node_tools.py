@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, DurabilityPo
 from rclpy.time import Time
 
 from .contract import DIAGNOSTICS_TOPIC
-from .diagnostics import OK, make_array, make_status
+from .diagnostics import ERROR, OK, make_array, make_status
 
 C = TypeVar("C")
 
@@ -122,3 +122,37 @@ def spin_until_shutdown(executor: Executor, period_s: float = 0.1) -> None:
         except Exception:
             if context.ok():
                 raise  # a real failure; otherwise the wait set lost a race with shutdown
+
+
+def run_node_main(factory: Callable[[], Node], name: str, args: list[str] | None = None,
+                  executor_type: Callable[[], Executor] | None = None) -> int:
+    """The whole ``main()`` of a node executable; returns the process exit code.
+
+    Initialises rclpy, builds the node with ``factory`` — a failure there (bad parameter,
+    missing file) is logged, reported on ``/diagnostics`` and exits 1 — then spins until
+    SIGINT/SIGTERM. A node with a ``halt()`` method (the arm driver) has it called on the
+    signal while rclpy still works (:func:`install_signal_halt`). ``executor_type``
+    defaults to a single-threaded executor.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    install_signal_halt(lambda: None)
+    try:
+        node = factory()
+    except Exception as error:  # configuration errors: clear message, non-zero exit
+        reporter = rclpy.create_node(name)
+        DiagnosticsReporter(reporter).report(ERROR, f"cannot start: {error}")
+        reporter.destroy_node()
+        rclpy.try_shutdown()
+        return 1
+    install_signal_halt(getattr(node, "halt", lambda: None))
+    executor = (executor_type or SingleThreadedExecutor)()
+    executor.add_node(node)
+    try:
+        spin_until_shutdown(executor)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -14,10 +14,9 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-import rclpy
 from mka_msgs_py.contract import CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
-from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config
+from mka_msgs_py.diagnostics import OK, WARN
+from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config, run_node_main
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
@@ -115,24 +114,7 @@ class FakeCameraNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = FakeCameraNode()
-    except (RecordingError, ValueError) as error:
-        reporter = rclpy.create_node("fake_camera_node")
-        DiagnosticsReporter(reporter).report(ERROR, str(error))
-        reporter.get_logger().fatal(f"cannot start: {error}")
-        reporter.destroy_node()
-        rclpy.try_shutdown()
-        return 1
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node_main(FakeCameraNode, "fake_camera_node", args)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,6 @@ import sys
 from dataclasses import dataclass
 from typing import Any
 
-import rclpy
 from geometry_msgs.msg import PoseArray
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
@@ -26,7 +25,8 @@ from mka_msgs_py.contract import (CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC, K
                                   KEYPOINTS_TOPIC, MARKERS_TOPIC, TASK_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.images import image_to_numpy, numpy_to_image, to_rgb
-from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, camera_qos, declare_config, stamp_to_sec
+from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, camera_qos, declare_config,
+                                    run_node_main, stamp_to_sec)
 from mka_msgs_py.pairing import FramePair, StampPairer
 from mka_msgs_py.poses import keypoints_to_pose_array
 
@@ -174,21 +174,7 @@ class KeypointNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = KeypointNode()
-    except Exception as error:  # configuration errors: clear message, non-zero exit
-        print(f"keypoint_node: cannot start: {error}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 1
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node_main(KeypointNode, "keypoint_node", args)
 
 
 if __name__ == "__main__":

@@ -15,14 +15,13 @@ change is reported on /diagnostics. Planning, checks and sequencing live in ``ar
 """
 from __future__ import annotations
 
+import sys
 import threading
 from dataclasses import dataclass
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import PoseStamped
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
@@ -31,8 +30,7 @@ from trajectory_msgs.msg import JointTrajectory
 from mka_msgs_py.contract import (BASE_FRAME, HAND_COMMAND_TOPIC, PREGRASP_POSE_TOPIC, UR_JOINTS,
                                   WRIST_POSE_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import (DiagnosticsReporter, declare_config, install_signal_halt,
-                                    spin_until_shutdown, stamp_to_sec)
+from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, run_node_main, stamp_to_sec
 from mka_msgs_py.poses import pose_to_matrix
 
 from .arm.backend import BackendError, backend_class
@@ -228,14 +226,10 @@ class DriverNode(Node):
         super().destroy_node()
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = DriverNode()
-    install_signal_halt(node.halt)
-    executor = MultiThreadedExecutor(num_threads=2)
-    executor.add_node(node)
-    try:
-        spin_until_shutdown(executor)
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    return run_node_main(DriverNode, "driver_node", args,
+                         executor_type=lambda: MultiThreadedExecutor(num_threads=2))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

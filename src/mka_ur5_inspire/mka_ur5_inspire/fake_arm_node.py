@@ -9,18 +9,17 @@ rosbag2 recording and rejects trajectories. Every acceptance/rejection goes to /
 """
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from mka_msgs_py.contract import JOINT_STATES_TOPIC, JOINT_TRAJECTORY_TOPIC, UR_JOINTS
 from mka_msgs_py.diagnostics import ERROR, OK
-from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config
+from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, run_node_main
 
 from .arm.joint_state_replay import ReplayError, load_joint_states
 from .arm.ros.messages import make_joint_state, msg_to_trajectory
@@ -104,13 +103,9 @@ class FakeArmNode(Node):
         self._publisher.publish(make_joint_state(UR_JOINTS, positions, velocities, stamp))
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = FakeArmNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    return run_node_main(FakeArmNode, "fake_arm_node", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -9,18 +9,17 @@ failing hand is reported and retried every ``reconnect_period_s``; the node keep
 """
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass
 
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from mka_msgs_py.contract import HAND_ACTUATORS
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
-from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config
+from mka_msgs_py.node_tools import DiagnosticsReporter, declare_config, run_node_main
 
 from .hand.bus import TransportError
 from .hand.commands import command_from_arrays
@@ -119,13 +118,9 @@ class HandNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = HandNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+def main(args: list[str] | None = None) -> int:
+    return run_node_main(HandNode, "hand_node", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
