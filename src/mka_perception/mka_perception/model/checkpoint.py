@@ -16,14 +16,13 @@ checkpoint saved with ``include_backbone=True`` carries them itself.
 from __future__ import annotations
 
 import logging
-import pickle
 from pathlib import Path
 from typing import Any, Mapping
 
 import torch
 
 from .cmka import CMKA, CMKAConfig
-from .weights import load_backbone_weights, warn_random_init
+from .weights import load_backbone_weights, load_torch_file, warn_random_init
 
 LOG = logging.getLogger(__name__)
 FORMAT = "mka-cmka-checkpoint"
@@ -57,13 +56,7 @@ def save_checkpoint(model: CMKA, path: str | Path, include_backbone: bool = Fals
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
     """Read and validate the checkpoint dict (format, version, required sections)."""
     path = Path(path).expanduser()
-    if not path.is_file():
-        raise CheckpointError(f"CMKA checkpoint {str(path)!r} does not exist")
-    try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
-    except (RuntimeError, EOFError, pickle.UnpicklingError, ValueError, OSError) as error:
-        raise CheckpointError(f"CMKA checkpoint {str(path)!r} is corrupt or truncated "
-                              f"({type(error).__name__}: {error})") from error
+    data = load_torch_file(path, "CMKA checkpoint", CheckpointError)
     if not isinstance(data, Mapping) or data.get("format") != FORMAT:
         raise CheckpointError(f"{str(path)!r} is not a CMKA checkpoint (format "
                               f"{data.get('format') if isinstance(data, Mapping) else None!r}, "

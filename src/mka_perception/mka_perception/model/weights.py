@@ -54,16 +54,22 @@ def file_sha256(path: str | Path) -> str:
     return digest.hexdigest()
 
 
-def read_state_dict(path: str | Path) -> dict[str, torch.Tensor]:
-    """Read a tensor state dict from ``path``, unwrapping and stripping common prefixes."""
+def load_torch_file(path: str | Path, what: str, error_type: type[Exception]) -> object:
+    """``torch.load`` (tensors only, onto the CPU) with clear errors: ``error_type`` saying
+    "<what> '<path>' does not exist" or "... is corrupt or truncated (<reason>)"."""
     path = Path(path).expanduser()
     if not path.is_file():
-        raise WeightsError(f"backbone weights file {str(path)!r} does not exist")
+        raise error_type(f"{what} {str(path)!r} does not exist")
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
+        return torch.load(path, map_location="cpu", weights_only=True)
     except (RuntimeError, EOFError, pickle.UnpicklingError, ValueError, OSError) as error:
-        raise WeightsError(f"backbone weights file {str(path)!r} is corrupt or truncated "
-                           f"({type(error).__name__}: {error})") from error
+        raise error_type(f"{what} {str(path)!r} is corrupt or truncated "
+                         f"({type(error).__name__}: {error})") from error
+
+
+def read_state_dict(path: str | Path) -> dict[str, torch.Tensor]:
+    """Read a tensor state dict from ``path``, unwrapping and stripping common prefixes."""
+    data = load_torch_file(path, "backbone weights file", WeightsError)
     while isinstance(data, Mapping) and any(key in data for key in _WRAPPERS):
         data = data[next(key for key in _WRAPPERS if key in data)]
     if not isinstance(data, Mapping) or not all(isinstance(v, torch.Tensor) for v in data.values()):
