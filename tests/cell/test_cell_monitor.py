@@ -102,3 +102,14 @@ def test_report_names_every_stage_and_json_is_plain():
         assert expected in text
     data = outcome_to_json(monitor.outcome)
     assert data["keypoints"] == np.eye(3).tolist() and data["plan_duration_s"] == 3.5
+
+
+def test_real_cell_loads_no_fake_or_demo_parameters():
+    from mka_grasp.cell import params_files
+    from mka_msgs_py.config import resolve_config
+
+    config = resolve_config("cell.yaml")
+    demo = [path.name for path in params_files(config, real=False)]
+    real = [path.name for path in params_files(config, real=True)]
+    assert demo[-2:] == ["cell_demo.yaml", "cell.yaml"] and "fake_camera.yaml" in demo
+    assert real == ["perception.yaml", "grasp.yaml", "driver.yaml", "cell.yaml"]

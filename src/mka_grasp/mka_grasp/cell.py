@@ -58,6 +58,7 @@ class CellConfig:
     """The ``cell`` node's parameters (``cell: ros__parameters:`` in config/cell.yaml).
 
     params_files: parameter YAML files of the composed nodes, loaded before cell.yaml.
+    real_params_files: the same for ``--real``: no fake-camera, fake-arm or demo files.
     tasks: task sentences sent one after the other.
     enable_motion: call ``<driver>/enable_motion`` before the first task (fake arm only
         unless ``--enable-motion`` on the command line).
@@ -68,6 +69,7 @@ class CellConfig:
 
     params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml",
                            "fake_camera.yaml")
+    real_params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml")
     tasks: tuple = ("Press Drill",)
     enable_motion: bool = True
     startup_timeout_s: float = 60.0
@@ -274,10 +276,12 @@ class NodeSpinners:
             thread.join(timeout=2.0)
 
 
-def _params_files(config_path: Path) -> list[Path]:
+def params_files(config_path: Path, real: bool) -> list[Path]:
+    """The parameter files to load, in order: the cell YAML's ``params_files`` (or
+    ``real_params_files`` with ``--real``), then the cell YAML itself."""
     data = yaml.safe_load(config_path.read_text()) or {}
-    names = data.get("cell", {}).get("ros__parameters", {}).get("params_files",
-                                                                CellConfig.params_files)
+    key = "real_params_files" if real else "params_files"
+    names = data.get("cell", {}).get("ros__parameters", {}).get(key, getattr(CellConfig, key))
     return [resolve_config(name) for name in names] + [config_path]
 
 
@@ -349,7 +353,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     args, ros_args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         config_path = resolve_config(args.config)
-        files = _params_files(config_path)
+        files = params_files(config_path, args.real)
     except (FileNotFoundError, ValueError, yaml.YAMLError) as error:
         print(f"cell: {error}", file=sys.stderr)
         return 2

@@ -1,0 +1,22 @@
+# Overrides for the demo on the bundled recording (scripts/demo.sh). Loaded by the cell
+# without --real only: the fake arm stands in for the UR driver and the hand is the
+# byte-level virtual Inspire hand, so nothing here talks to hardware.
+#
+# DEMO ONLY — no trained checkpoint ships (docs/learning.md says why), so keypoint_node
+# runs an untrained, seeded model whose keypoints are arbitrary points on the object.
+# To let such keypoints run through the whole chain, the KGT residual bound is opened
+# from the safe 0.02 m of config/grasp.yaml to 0.5 m; the report prints the residual.
+# Never copy these grasp_node values to a real cell.
+fake_camera_node:
+  ros__parameters:
+    bag_path: tests/fixtures/recordings/demo
+grasp_node:
+  ros__parameters:
+    fit:
+      max_residual_m: 0.5
+    keypoint_timeout_s: 10.0
+driver_node:
+  ros__parameters:
+    backend: ros_ur_driver
+    hand:
+      transport: sim
