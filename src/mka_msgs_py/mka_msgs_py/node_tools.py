@@ -142,6 +142,8 @@ def run_node_main(factory: Callable[[], Node], name: str, args: list[str] | None
     try:
         node = factory()
     except Exception as error:  # configuration errors: clear message, non-zero exit
+        if not rclpy.ok():
+            return 130  # interrupted while starting
         reporter = rclpy.create_node(name)
         DiagnosticsReporter(reporter).report(ERROR, f"cannot start: {error}")
         reporter.destroy_node()
