@@ -19,4 +19,5 @@ mka_train:
       weight_decay: 0.0005
       step_size: 6
       gamma: 0.1
-    exo: {cam_threshold: 0.6, num_prototypes: 3, part_threshold: 0.15}
+    exo: {cam_threshold: 0.6, num_prototypes: 3, part_threshold: 0.15,     # used by target: prototype
+          target: occluded, occluded_fraction: 0.2}   # f_op = ego object part hidden by the hand in exo

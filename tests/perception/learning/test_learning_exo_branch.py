@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from mka_perception.errors import NoObjectError
-from mka_perception.learning.exo_branch import CamHead, ExoConfig, extract_prototypes, part_select
+from mka_perception.learning.exo_branch import (CamHead, ExoConfig, extract_prototypes, occluded_part,
+                                                 part_select)
 from mka_perception.learning.losses import cosine_loss
 from mka_perception.learning.prompt_regions import object_mask, prompt_regions
 from mka_perception.synthetic.render import SceneConfig, ScenePainter
@@ -49,6 +50,27 @@ def test_part_select_picks_the_prototype_on_the_salient_part():
     assert torch.equal(chosen, prototypes[1]) and iou[1] == pytest.approx(1.0)
     chosen, _ = part_select(prototypes[[0, 2]], ego, saliency, replace(ExoConfig(), part_threshold=0.9))
     assert chosen is None
+
+
+def test_occluded_part_is_the_object_part_missing_from_the_exo_images():
+    codes = np.zeros((4, 4), dtype=int)
+    codes[:2, :2] = 1                               # object: code 1 ...
+    codes[:2, 2:] = 2                               # ... and code 2, which the hand hides in exo
+    ego = _feature_map(codes)
+    saliency = torch.as_tensor((codes > 0).astype(np.float32))
+    exo_codes = codes.copy()
+    exo_codes[exo_codes == 2] = 3                   # the hand (code 3) covers the code-2 part
+    exo = _feature_map(exo_codes)[None].repeat(2, 1, 1, 1)
+    f_op = occluded_part(ego, saliency, exo, replace(ExoConfig(), occluded_fraction=0.5))
+    assert torch.allclose(f_op, torch.eye(4)[2])
+    assert occluded_part(ego, torch.zeros(4, 4), exo, ExoConfig()) is None
+
+
+def test_exo_config_rejects_unknown_targets():
+    with pytest.raises(ValueError, match="target"):
+        ExoConfig(target="hand")
+    with pytest.raises(ValueError, match="occluded_fraction"):
+        ExoConfig(occluded_fraction=0.0)
 
 
 def test_cosine_loss():

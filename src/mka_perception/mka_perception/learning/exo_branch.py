@@ -10,6 +10,10 @@
   ego features is binarised at its mean and compared (IoU) with the binarised ego saliency;
   the best prototype is ``f_op`` if its IoU reaches ``part_threshold``, otherwise the sample
   has no prototype and skips ``L_cos``.
+- :func:`occluded_part` (``target = "occluded"``, not in the paper): ``f_op`` is instead the
+  mean ego feature of the object locations *least visible* in the sample's exo images — the
+  part the hand covers there. With a random backbone the exo CAM does not isolate the
+  contact, so Extract/PartSelect give no contact signal; what the hand hides does.
 Feature maps are ``(C, h, w)`` (rows, columns); locations are gathered as ``(h*w, C)`` rows.
 """
 from __future__ import annotations
@@ -32,7 +36,11 @@ class ExoConfig:
     num_prototypes: K-means clusters of Extract (3).
     part_threshold: minimum IoU of a prototype's similarity map with the ego saliency.
     saliency_threshold: level at which the ego saliency map (0..1) is binarised.
-    seed: K-means seed."""
+    seed: K-means seed.
+    target: where ``f_op`` comes from: "prototype" (Extract + PartSelect, the paper/LOCATE) or
+    "occluded" (:func:`occluded_part`).
+    occluded_fraction: share of the ego object locations (least visible in the exo images)
+    that form the occluded part."""
 
     hidden_dim: int = 0
     cam_threshold: float = 0.6
@@ -40,6 +48,17 @@ class ExoConfig:
     part_threshold: float = 0.15
     saliency_threshold: float = 0.5
     seed: int = 0
+    target: str = "prototype"
+    occluded_fraction: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.target not in TARGETS:
+            raise ValueError(f"exo target {self.target!r} is not one of {TARGETS}")
+        if not 0.0 < self.occluded_fraction <= 1.0:
+            raise ValueError(f"occluded_fraction {self.occluded_fraction} is not in (0, 1]")
+
+
+TARGETS = ("prototype", "occluded")
 
 
 class CamHead(nn.Module):
@@ -99,3 +118,19 @@ def part_select(prototypes: torch.Tensor, ego_features: torch.Tensor, ego_salien
     iou = inter / union
     best = int(iou.argmax())
     return (prototypes[best] if iou[best] >= config.part_threshold else None), iou
+
+
+def occluded_part(ego_features: torch.Tensor, ego_saliency: torch.Tensor, exo_features: torch.Tensor,
+                  config: ExoConfig = ExoConfig()) -> torch.Tensor | None:
+    """The ego object part hidden in the exo images: ego features (C, h, w), saliency (h, w) in
+    [0, 1], exo features (k, C, h', w') -> L2-normalised mean (C,) of the salient ego locations
+    whose best cosine match among all exo locations is in the lowest ``occluded_fraction``,
+    or ``None`` without salient locations."""
+    ego = F.normalize(flatten_feature_map(ego_features.detach()), dim=-1)
+    ego = ego[ego_saliency.reshape(-1) >= config.saliency_threshold]
+    if len(ego) == 0:
+        return None
+    exo = F.normalize(torch.cat([flatten_feature_map(f) for f in exo_features.detach()]), dim=-1)
+    visibility = (ego @ exo.T).max(dim=-1).values
+    hidden = visibility <= torch.quantile(visibility, config.occluded_fraction)
+    return F.normalize(ego[hidden].mean(dim=0), dim=0)

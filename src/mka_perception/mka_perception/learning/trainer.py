@@ -43,7 +43,7 @@ from ..evaluation.report import evaluate
 from ..model.checkpoint import load_checkpoint, save_checkpoint
 from ..model.cmka import CMKA, CMKAConfig
 from ..model.weights import file_sha256, load_backbone_weights, warn_random_init
-from .exo_branch import CamHead, ExoConfig, extract_prototypes, part_select
+from .exo_branch import CamHead, ExoConfig, extract_prototypes, occluded_part, part_select
 from .fah_dataset import ClassLists, TestSet, TrainSet, read_rgb
 from .losses import classification_loss, cosine_loss
 from .prompt_regions import PromptRegionConfig, prompt_regions
@@ -238,16 +238,22 @@ class Trainer:
                 keypoint_map=ego_layers[:, -1] if unprojected else None)
             for row, (position, label, layers, _, saliency) in enumerate(ego):
                 exo_rows = slice(position * k, (position + 1) * k)
-                prototypes = extract_prototypes(exo_features[exo_rows], cams[exo_rows, label], self.config.exo)
-                if prototypes is None:
-                    continue
-                chosen, _ = part_select(prototypes, layers[-1], saliency, self.config.exo)
+                chosen = self._f_op(exo_features[exo_rows], cams[exo_rows, label], layers[-1], saliency)
                 if chosen is not None:
                     f_op.append(chosen)
                     f_gk.append(selection.f_gk[row])
         loss_cos = cosine_loss(torch.stack(f_op), torch.stack(f_gk)) if f_op else loss_cls.new_zeros(())
         return BatchResult(loss_cls + loss_cos, loss_cls.item(), loss_cos.item(), len(f_op),
                            len(ego) - len(f_op), len(indices) - len(ego))
+
+    def _f_op(self, exo_features: torch.Tensor, true_class_cams: torch.Tensor, ego_features: torch.Tensor,
+              saliency: torch.Tensor) -> torch.Tensor | None:
+        """``f_op`` of one sample (``exo.target``), or ``None`` when it has none."""
+        if self.config.exo.target == "occluded":
+            return occluded_part(ego_features, saliency, exo_features, self.config.exo)
+        prototypes = extract_prototypes(exo_features, true_class_cams, self.config.exo)
+        return None if prototypes is None else part_select(prototypes, ego_features, saliency,
+                                                           self.config.exo)[0]
 
     def mean_loss(self, epoch: int = 0) -> float:
         """Mean batch loss over the training set without updating anything."""
