@@ -2,14 +2,18 @@
 # without --real only: the fake arm stands in for the UR driver and the hand is the
 # byte-level virtual Inspire hand, so nothing here talks to hardware.
 #
-# DEMO ONLY — no trained checkpoint ships (docs/learning.md says why), so keypoint_node
-# runs an untrained, seeded model whose keypoints are arbitrary points on the object.
-# To let such keypoints run through the whole chain, the KGT residual bound is opened
-# from the safe 0.02 m of config/grasp.yaml to 0.5 m; the report prints the residual.
-# Never copy these grasp_node values to a real cell.
+# DEMO ONLY — keypoint_node uses the shipped reference checkpoint, trained on synthetic
+# FAH-format images with a small random-init backbone (no DINOv2 weights can be
+# downloaded here; docs/learning.md). It has never seen this MuJoCo scene, so its
+# keypoints are not congruent with the hand triangle: to let them run through the whole
+# chain, the KGT residual bound is opened from the safe 0.02 m of config/grasp.yaml to
+# 0.5 m; the report prints the residual. Never copy these values to a real cell.
 fake_camera_node:
   ros__parameters:
     bag_path: tests/fixtures/recordings/demo
+keypoint_node:
+  ros__parameters:
+    checkpoint: tests/fixtures/checkpoints/cmka_synthetic_reference.pt
 grasp_node:
   ros__parameters:
     fit:
