@@ -37,3 +37,4 @@ def test_too_short(text):
 def test_non_string():
     with pytest.raises(ValueError, match="must be a string"):
         parse_task(None)  # type: ignore[arg-type]
+

@@ -43,6 +43,7 @@ from mka_msgs_py.contract import (BASE_FRAME, CAMERA_INFO_TOPIC, HAND_COMMAND_TO
                                   TASK_TOPIC, WRIST_POSE_TOPIC)
 from mka_msgs_py.diagnostics import status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
+from mka_msgs_py.message_types import message_class
 from mka_msgs_py.node_tools import (camera_qos, declare_config, install_signal_halt,
                                     spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
@@ -208,10 +209,9 @@ class TopicRecorder:
     """
 
     def __init__(self, node: Node, path: Path) -> None:
-        from mka_perception.fake_camera_node import message_class
         from mka_perception.recording import RecordingWriter
 
-        self._node, self._message_class = node, message_class
+        self._node = node
         self._writer = RecordingWriter(path).__enter__()
         self._lock = threading.Lock()
         self._open = True
@@ -224,7 +224,7 @@ class TopicRecorder:
                 continue
             msgtype = types[0]
             try:
-                cls = self._message_class(msgtype)
+                cls = message_class(msgtype)
             except (ImportError, AttributeError, ValueError):
                 continue
             depth = IMAGE_QUEUE if msgtype == "sensor_msgs/msg/Image" else MESSAGE_QUEUE

@@ -8,7 +8,6 @@ and restamped to now. Rename outputs with ROS remapping, e.g.
 """
 from __future__ import annotations
 
-import importlib
 import sys
 import time
 from dataclasses import dataclass
@@ -16,6 +15,7 @@ from typing import Any
 
 from mka_msgs_py.contract import CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
 from mka_msgs_py.diagnostics import OK, WARN
+from mka_msgs_py.message_types import message_class
 from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config, run_node_main
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -39,12 +39,6 @@ class FakeCameraParams:
     restamp: bool = True
     poll_period_s: float = 0.005
     diagnostics_period_s: float = 1.0
-
-
-def message_class(msgtype: str) -> Any:
-    """The rclpy message class for a ROS type name such as ``sensor_msgs/msg/Image``."""
-    package, kind, name = msgtype.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
 def _stamp_ns(stamp: Any) -> int:
