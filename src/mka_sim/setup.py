@@ -25,6 +25,7 @@ setup(
             "mka-sim-eval = mka_sim.evaluate:main",
             "mka-sim-calibrate = mka_sim.calibrate:main",
             "mka-sim-fah = mka_sim.sim_fah:main",
+            "mka-sim-visibility = mka_sim.visibility:main",
         ],
         "mka_ur5_inspire.arm_backends": [
             "mujoco = mka_sim.backend:MujocoBackend",

@@ -50,6 +50,8 @@ Modules:
   grasps), MuJoCo bodies.
 - :mod:`.urdf_arm` — Add a URDF serial arm (the example-robot-data UR5) to a MuJoCo spec,
   link by link.
+- :mod:`.visibility` — ``mka-sim-visibility``: how often the cell camera sees each task's
+  contact keypoints.
 
 None of them imports ``rclpy``.
 """

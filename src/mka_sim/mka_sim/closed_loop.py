@@ -40,7 +40,7 @@ from .keypoint_source import KeypointSource
 from .physics import CellPhysics
 from .placement import PlacementConfig, sample_tool_poses
 from .scene import SceneConfig, build_scene
-from .tools import find_task, load_tools, part_geom_name
+from .tools import TaskSpec, ToolSpec, find_task, load_tools, part_geom_name
 
 
 EVAL_NODE = "mka_sim_eval"  # section of config/sim.yaml
@@ -198,14 +198,21 @@ class ClosedLoop:
         phase = sequence.run(plan, preshape, closed)
         return phase, messages[-1].strip()
 
-    def run_trial(self, task: str, trial: int, seed: int) -> TrialResult:
-        """Trial ``trial`` of ``task``; the placement comes from ``(seed, trial)``."""
+    def placement(self, task: str, trial: int, seed: int) -> tuple[ToolSpec, TaskSpec, np.ndarray]:
+        """The tool and task spec of ``task`` and the tool's pose (4x4, base_link, before
+        settling) in trial ``trial`` of placement seed ``seed``."""
         c = self.config
         tool, spec = find_task(self.tools, task)
         rng = np.random.default_rng([seed, trial])
         yaw_ranges = {tool.name: spec.yaw_range} if spec.yaw_range else None
         pose = sample_tool_poses({tool.name: tool.rest_pose}, c.scene.table_top_z, c.placement,
                                  rng, yaw_ranges)[tool.name]
+        return tool, spec, pose
+
+    def run_trial(self, task: str, trial: int, seed: int) -> TrialResult:
+        """Trial ``trial`` of ``task``; the placement comes from ``(seed, trial)``."""
+        c = self.config
+        tool, spec, pose = self.placement(task, trial, seed)
         backend = self.place(tool.name, pose)
         physics = backend.physics
         _, renderer = self._cell(tool.name)
