@@ -289,6 +289,8 @@ def test_not_ready_without_a_server_or_with_the_program_stopped():
         cell = Cell(harness, RosUrDriverConfig(action_name="/no_such_controller/follow"))
         assert wait_for(lambda: "is not available" in (cell.backend.ready() or ""), 15.0), \
             cell.backend.ready()
+        assert "servers listed: 0 send_goal, 0 cancel_goal, 0 get_result; " \
+               "publishers: 0 feedback, 0 status" in cell.backend.ready()
 
 
 def test_driver_refuses_to_arm_without_the_robot_program_and_disarms_when_it_stops():

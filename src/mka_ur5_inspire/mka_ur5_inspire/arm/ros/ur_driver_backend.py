@@ -169,8 +169,19 @@ class RosUrDriverBackend(ArmBackend):
             return (f"robot program is not running ({config.program_running_topic}: {seen}); "
                     "start the External Control program on the teach pendant")
         if not self._server_available():
-            return f"action server {config.action_name} is not available"
+            return f"action server {config.action_name} is not available ({self._server_graph()})"
         return None
+
+    def _server_graph(self) -> str:
+        """What the ROS graph lists of the action's endpoints, to tell "no controller" from
+        "two controllers on one name" or "a server half torn down"."""
+        base = f"{self.config.action_name.rstrip('/')}/_action/"
+        node = self._node
+        servers = ", ".join(f"{node.count_services(base + name)} {name}"
+                            for name in ("send_goal", "cancel_goal", "get_result"))
+        publishers = ", ".join(f"{node.count_publishers(base + name)} {name}"
+                               for name in ("feedback", "status"))
+        return f"servers listed: {servers}; publishers: {publishers}"
 
     def _server_available(self) -> bool:
         """The action server is listed now, or was within the last ``server_grace_s``."""
