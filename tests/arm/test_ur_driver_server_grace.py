@@ -21,9 +21,19 @@ class ListedServer:
         return self.listed
 
 
+class EmptyGraph:
+    """Stands in for the node's graph counts: nothing listed."""
+
+    def count_services(self, name: str) -> int:
+        return 0
+
+    def count_publishers(self, name: str) -> int:
+        return 0
+
+
 def backend_with(server: ListedServer, grace_s: float) -> RosUrDriverBackend:
     backend = RosUrDriverBackend(RosUrDriverConfig(program_running_topic="", server_grace_s=grace_s),
-                                 node=object())
+                                 node=EmptyGraph())
     backend._client = server
     backend._joints = (np.zeros(6), np.zeros(6), time.monotonic() + 3600.0)  # always fresh
     return backend
