@@ -7,12 +7,17 @@ cell:
                    cell_demo.yaml]
     real_params_files: [perception.yaml, grasp.yaml, driver.yaml]
     tasks: ["Press Drill", "Hold Drill"]
+    every_frame: true             # run every task on every frame of fake_camera_node's
+                                  # recording in turn (a placement each); --real: once, live
     enable_motion: true           # the demo arms the driver: its arm is fake_arm_node
                                   # (with --real only --enable-motion arms it)
     startup_timeout_s: 60.0
     task_timeout_s: 120.0
+    frame_timeout_s: 30.0         # for a frame to be served and to reach keypoint_node
+    overlay_timeout_s: 5.0        # for a run's keypoint overlay after the run ended
     output_dir: out/cell          # report, overlays, recording of every topic
     record: true
+    camera_node: /fake_camera_node
     driver_node: /driver_node
     perception_node: /keypoint_node
     grasp_node: /grasp_node

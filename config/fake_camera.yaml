@@ -13,3 +13,7 @@ fake_camera_node:
     loop_pause_s: 0.1             # recording-time pause between loops, s
     poll_period_s: 0.005
     diagnostics_period_s: 1.0
+    frame_index: -1               # -1: the whole recording; k >= 0: recorded frame k alone,
+                                  # looped (a placement of mka-sim-record); settable at run time
+    frame_topic: /camera/camera/color/image_raw   # whose messages define the frames
+    frame_tolerance_s: 0.02       # other topics' stamps within this of a frame's belong to it

@@ -3,11 +3,15 @@
 Composes fake_camera_node (bag replay) → keypoint_node → grasp_node → driver_node (+ the
 Inspire hand) → fake_arm_node in one process, each node spun by its own executor thread
 (:class:`NodeSpinners`), with every parameter from
-the YAML files named in ``config/cell.yaml``, then plays the scenario: wait for frames
-and joint states, arm the driver if asked, send each task, follow it to its end
-(:class:`~mka_bringup.cell_monitor.TaskMonitor`), print a report and write the report
-(text + JSON), one overlay PNG per task and a rosbag2 recording of every topic to the
-output folder. ``--real`` leaves out the fake camera and fake arm, so the same graph
+the YAML files named in ``config/cell.yaml``, then plays the scenario: wait for joint
+states, arm the driver if asked, and run every task on every frame of the recording in
+turn (``every_frame``): have fake_camera_node serve that one frame (its ``frame_index``
+parameter), wait until keypoint_node reports a complete frame pair stamped at or after
+the moment the camera started serving it (its ``newest_pair_stamp_ns`` diagnostic value;
+stamps, not sleeps), then send each task and follow it to its end
+(:class:`~mka_bringup.cell_monitor.TaskMonitor`). It prints a report and writes the
+report (text + JSON), one overlay PNG per run and a rosbag2 recording of every topic to
+the output folder. ``--real`` leaves out the fake camera and fake arm, so the same graph
 runs against the RealSense and the UR driver; it never arms the driver unless
 ``--enable-motion`` is given. Ctrl-C shuts everything down cleanly.
 """
@@ -32,25 +36,26 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import CameraInfo, Image, JointState
+from rcl_interfaces.srv import SetParameters
+from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory
 
 from mka_msgs_py.config import resolve_config
-from mka_msgs_py.contract import (BASE_FRAME, CAMERA_INFO_TOPIC, HAND_COMMAND_TOPIC, JOINT_STATES_TOPIC,
+from mka_msgs_py.contract import (BASE_FRAME, HAND_COMMAND_TOPIC, JOINT_STATES_TOPIC,
                                   KEYPOINTS_DEBUG_TOPIC, KEYPOINTS_TOPIC, PREGRASP_POSE_TOPIC,
                                   TASK_TOPIC, WRIST_POSE_TOPIC)
 from mka_msgs_py.diagnostics import RepeatFilter, status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
 from mka_msgs_py.message_types import message_class
-from mka_msgs_py.node_tools import (camera_qos, declare_config, install_signal_halt,
+from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
                                     spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 from mka_ur5_inspire.arm.grasp_request import stamp_ns
 
-from .cell_monitor import TaskMonitor
-from .cell_report import format_report, outcome_to_json
+from .cell_monitor import TaskMonitor, TaskOutcome
+from .cell_report import exit_status, format_report, report_to_json
 
 DEFAULT_CONFIG = "cell.yaml"
 
@@ -62,9 +67,14 @@ class CellConfig:
     params_files: parameter YAML files of the composed nodes, loaded before cell.yaml.
     real_params_files: the same for ``--real``: no fake-camera, fake-arm or demo files.
     tasks: task sentences sent one after the other.
+    every_frame: run every task on every frame of fake_camera_node's recording, one frame
+        after the other (in an ``mka-sim-record`` recording each frame is a placement);
+        false, or with ``--real``: run the tasks once on whatever the camera streams.
     enable_motion: call ``<driver>/enable_motion`` before the first task (fake arm only
         unless ``--enable-motion`` on the command line).
     startup_timeout_s / task_timeout_s: how long to wait for the graph / for one task.
+    frame_timeout_s: how long to wait for a frame to be served and to reach keypoint_node.
+    overlay_timeout_s: how long to wait, after a run, for the overlay of its keypoints.
     output_dir: where the report, overlays and output recording go ("" = no files).
     record: write the rosbag2 recording of every topic.
     """
@@ -73,11 +83,15 @@ class CellConfig:
                            "fake_camera.yaml", "cell_demo.yaml")
     real_params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml")
     tasks: tuple = ("Press Drill", "Hold Drill")
+    every_frame: bool = True
     enable_motion: bool = True
     startup_timeout_s: float = 60.0
     task_timeout_s: float = 120.0
+    frame_timeout_s: float = 30.0
+    overlay_timeout_s: float = 5.0
     output_dir: str = "out/cell"
     record: bool = True
+    camera_node: str = "/fake_camera_node"
     driver_node: str = "/driver_node"
     perception_node: str = "/keypoint_node"
     grasp_node: str = "/grasp_node"
@@ -87,6 +101,10 @@ class CellConfig:
 
 class CellInterrupted(Exception):
     """rclpy was shut down (Ctrl-C, SIGTERM) while the scenario waited."""
+
+
+class FrameNotServed(RuntimeError):
+    """fake_camera_node refused or never confirmed serving a frame; the message says why."""
 
 
 def wait_until(node: Node, condition, timeout_s: float, period_s: float = 0.05) -> bool:
@@ -122,11 +140,15 @@ class CellSupervisor(Node):
         self.config = declare_config(self, CellConfig)
         self._lock = threading.Lock()
         self.monitor: Optional[TaskMonitor] = None
-        self.overlay: Optional[np.ndarray] = None
-        self.frames_seen = self.joint_states_seen = False
+        self._overlays: dict[int, np.ndarray] = {}
+        self.joint_states_seen = False
+        self.camera_state: dict[str, str] = {}
+        self.newest_pair_stamp_ns: Optional[int] = None
         self._diagnostic_updates = RepeatFilter()
         self._task_pub = self.create_publisher(String, TASK_TOPIC, task_qos())
         self._enable = self.create_client(SetBool, f"{self.config.driver_node}/enable_motion")
+        self._camera_parameters = self.create_client(
+            SetParameters, f"{self.config.camera_node}/set_parameters")
         sub = self.create_subscription
         sub(PoseArray, KEYPOINTS_TOPIC, self._on_keypoints, 10)
         sub(PoseStamped, WRIST_POSE_TOPIC, lambda m: self._on_pose("wrist", m), 10)
@@ -135,8 +157,7 @@ class CellSupervisor(Node):
         sub(JointTrajectory, self.config.planned_trajectory_topic, self._on_trajectory, 10)
         sub(JointState, JOINT_STATES_TOPIC, self._on_joint_state, 10)
         sub(DiagnosticArray, "/diagnostics", self._on_diagnostics, 100)
-        sub(Image, KEYPOINTS_DEBUG_TOPIC, self._on_overlay, 2)
-        sub(CameraInfo, CAMERA_INFO_TOPIC, self._on_camera_info, camera_qos())
+        sub(Image, KEYPOINTS_DEBUG_TOPIC, self._on_overlay, 10)
 
     def _with_monitor(self, action) -> None:
         with self._lock:
@@ -144,8 +165,10 @@ class CellSupervisor(Node):
                 action(self.monitor)
 
     def _on_keypoints(self, msg: PoseArray) -> None:
+        stamp = msg.header.stamp
         self._with_monitor(lambda m: m.on_keypoints(pose_array_to_keypoints(msg),
-                                                    msg.header.frame_id))
+                                                    msg.header.frame_id,
+                                                    int(stamp.sec) * 10**9 + int(stamp.nanosec)))
 
     def _on_pose(self, kind: str, msg: PoseStamped) -> None:
         try:  # the driver's own stamp form, so the monitor matches its request_stamp_ns
@@ -168,14 +191,19 @@ class CellSupervisor(Node):
         self.joint_states_seen = True
         self._with_monitor(lambda m: m.on_joint_state(msg.position))
 
-    def _on_camera_info(self, msg: CameraInfo) -> None:
-        self.frames_seen = True
-
     def _on_overlay(self, msg: Image) -> None:
-        self.overlay = to_rgb(image_to_numpy(msg), msg.encoding)
+        stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+        with self._lock:  # keyed by the colour frame's stamp, shared with its keypoints
+            self._overlays[stamp] = to_rgb(image_to_numpy(msg), msg.encoding)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
+            values = status_values(status)
+            if status.name == self.config.camera_node:
+                self.camera_state = dict(values)
+            elif status.name == self.config.perception_node and \
+                    "newest_pair_stamp_ns" in values:
+                self.newest_pair_stamp_ns = int(values["newest_pair_stamp_ns"])
             if self._diagnostic_updates.is_new(status):  # not a periodic repeat
                 self._with_monitor(lambda m: m.on_diagnostic(
                     status.name, status_level(status), status.message, status_values(status)))
@@ -200,13 +228,52 @@ class CellSupervisor(Node):
                 return False
             time.sleep(retry_s)
 
-    def run_task(self, task: str, timeout_s: float):
-        """Send ``task`` and block until the cell finished it (or the timeout)."""
+    def recorded_frames(self, timeout_s: float) -> Optional[int]:
+        """How many frames fake_camera_node's recording holds (from its diagnostics)."""
+        wait_until(self, lambda: "frames" in self.camera_state, timeout_s)
+        frames = self.camera_state.get("frames")
+        return None if frames is None else int(frames)
+
+    def serve_frame(self, index: int, timeout_s: float) -> int:
+        """Have fake_camera_node serve recorded frame ``index``; returns the stamp (ns) from
+        which on it serves it (``serving_since_ns``). Raises :class:`FrameNotServed`."""
+        if not self._camera_parameters.wait_for_service(timeout_sec=timeout_s):
+            raise FrameNotServed(f"{self._camera_parameters.srv_name} not available")
+        requested_ns = self.get_clock().now().nanoseconds
+        request = SetParameters.Request(
+            parameters=[Parameter("frame_index", value=index).to_parameter_msg()])
+        future = self._camera_parameters.call_async(request)
+        if not wait_until(self, future.done, timeout_s):
+            raise FrameNotServed(f"fake_camera_node did not answer frame_index {index}")
+        (result,) = future.result().results
+        if not result.successful:
+            raise FrameNotServed(f"fake_camera_node refused frame_index {index}: {result.reason}")
+
+        def serving() -> Optional[int]:  # this selection's report: started after the request
+            state = self.camera_state
+            if state.get("frame_index") == str(index) and \
+                    int(state.get("serving_since_ns", -1)) >= requested_ns:
+                return int(state["serving_since_ns"])
+            return None
+        if not wait_until(self, lambda: serving() is not None, timeout_s):
+            raise FrameNotServed(f"fake_camera_node never reported serving frame {index}")
+        return serving()
+
+    def perception_has_frames_since(self, stamp_ns: int, timeout_s: float) -> bool:
+        """Wait until keypoint_node reports a complete pair stamped at or after ``stamp_ns``."""
+        return wait_until(self, lambda: self.newest_pair_stamp_ns is not None
+                          and self.newest_pair_stamp_ns >= stamp_ns, timeout_s)
+
+    def _new_monitor(self, task: str, frame: Optional[int], min_stamp_ns: int) -> TaskMonitor:
         names = {"perception": self.config.perception_node, "grasp": self.config.grasp_node,
                  "driver": self.config.driver_node}
+        return TaskMonitor(task, names, frame=frame, min_stamp_ns=min_stamp_ns)
+
+    def run_task(self, task: str, timeout_s: float, frame: Optional[int] = None,
+                 min_stamp_ns: int = 0) -> TaskOutcome:
+        """Send ``task`` and block until the cell finished it (or the timeout)."""
         with self._lock:
-            self.monitor = TaskMonitor(task, names)
-            self.overlay = None
+            self.monitor = self._new_monitor(task, frame, min_stamp_ns)
         self._task_pub.publish(String(data=task))
         wait_until(self, lambda: self.monitor.outcome.finished, timeout_s)
         with self._lock:
@@ -214,6 +281,23 @@ class CellSupervisor(Node):
                 self.monitor.timeout()
             outcome, self.monitor = self.monitor.outcome, None
         return outcome
+
+    def not_sent(self, task: str, frame: Optional[int], reason: str) -> TaskOutcome:
+        """The outcome of a run whose task could not be sent, and why."""
+        monitor = self._new_monitor(task, frame, 0)
+        monitor.not_sent(reason)
+        return monitor.outcome
+
+    def overlay_for(self, outcome: TaskOutcome, timeout_s: float) -> Optional[np.ndarray]:
+        """The keypoint overlay of the frame ``outcome``'s keypoints came from, if it came."""
+        stamp = outcome.keypoints_stamp_ns
+        if stamp is None:
+            return None
+        wait_until(self, lambda: stamp in self._overlays, timeout_s)
+        with self._lock:
+            overlay = self._overlays.get(stamp)
+            self._overlays.clear()
+        return overlay
 
 
 IMAGE_QUEUE = 10
@@ -336,36 +420,75 @@ def _overrides(args: argparse.Namespace) -> dict[type, list[Parameter]]:
     return overrides
 
 
-def _write_outputs(folder: Path, outcomes, overlays, report: str) -> None:
+def _overlay_name(outcome: TaskOutcome) -> str:
+    frame = "live" if outcome.frame is None else f"frame{outcome.frame}"
+    return f"overlay_{frame}_{outcome.task.lower().replace(' ', '_')}.png"
+
+
+def _write_outputs(folder: Path, outcomes: list[TaskOutcome], overlays: dict[int, np.ndarray],
+                   report: str) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "report.txt").write_text(report + "\n")
-    (folder / "report.json").write_text(json.dumps([outcome_to_json(o) for o in outcomes],
-                                                   indent=2))
+    (folder / "report.json").write_text(json.dumps(report_to_json(outcomes), indent=2))
     for index, overlay in overlays.items():
-        cv2.imwrite(str(folder / f"overlay_{index}.png"), cv2.cvtColor(overlay, cv2.COLOR_RGB2BGR))
+        cv2.imwrite(str(folder / outcomes[index].overlay_file),
+                    cv2.cvtColor(overlay, cv2.COLOR_RGB2BGR))
 
 
-def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder]):
-    """Wait for the graph, arm, run every task; returns (outcomes, overlays by task index)."""
+def _frames_to_run(supervisor: CellSupervisor, every_frame: bool) -> list[Optional[int]]:
+    """The recorded frames to run the tasks on in turn; ``[None]`` for the live stream."""
+    if not every_frame:
+        return [None]
+    count = supervisor.recorded_frames(supervisor.config.startup_timeout_s)
+    if count is None:
+        raise FrameNotServed(f"{supervisor.config.camera_node} never reported its recording "
+                             f"(every_frame needs fake_camera_node)")
+    return list(range(count))
+
+
+def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder],
+                 every_frame: bool) -> tuple[list[TaskOutcome], dict[int, np.ndarray]]:
+    """Wait for the arm, arm it, run every task on every frame (``every_frame``) or once on
+    the live stream; returns (outcomes, overlays by run index)."""
     config = supervisor.config
     log = supervisor.get_logger()
-    log.info("waiting for camera frames and joint states")
-    wait_until(supervisor, lambda: supervisor.frames_seen and supervisor.joint_states_seen,
-               config.startup_timeout_s)
-    if not supervisor.joint_states_seen:
+    log.info("waiting for joint states")
+    if not wait_until(supervisor, lambda: supervisor.joint_states_seen,
+                      config.startup_timeout_s):
         log.warning("no /joint_states yet: the driver will refuse to move")
     if recorder is not None:
         recorder.subscribe_all()
     if config.enable_motion and not supervisor.arm(10.0):
         log.error("could not arm the driver: grasps will be planned only")
-    outcomes, overlays = [], {}
-    for index, task in enumerate(config.tasks):
-        log.info(f"task {index + 1}/{len(config.tasks)}: {task!r}")
-        if recorder is not None:
-            recorder.subscribe_all()
-        outcomes.append(supervisor.run_task(task, config.task_timeout_s))
-        if supervisor.overlay is not None:
-            overlays[index] = supervisor.overlay
+    frames = _frames_to_run(supervisor, every_frame)
+    outcomes: list[TaskOutcome] = []
+    overlays: dict[int, np.ndarray] = {}
+    for position, frame in enumerate(frames, start=1):
+        since_ns, problem = 0, ""
+        try:
+            if frame is not None:
+                log.info(f"frame {frame} ({position}/{len(frames)}): serving it")
+                since_ns = supervisor.serve_frame(frame, config.frame_timeout_s)
+            if not supervisor.perception_has_frames_since(since_ns, config.frame_timeout_s):
+                problem = (f"keypoint_node reported no complete frame pair stamped at or after "
+                           f"{since_ns} ns within {config.frame_timeout_s} s")
+        except FrameNotServed as error:
+            problem = str(error)
+        for task in config.tasks:
+            run = len(outcomes)
+            if problem:
+                outcomes.append(supervisor.not_sent(task, frame, problem))
+                continue
+            log.info(f"run {run + 1}: {task!r} on "
+                     f"{'the live camera' if frame is None else f'frame {frame}'}")
+            if recorder is not None:
+                recorder.subscribe_all()
+            outcome = supervisor.run_task(task, config.task_timeout_s, frame, since_ns)
+            overlay = supervisor.overlay_for(outcome, config.overlay_timeout_s)
+            if overlay is not None:
+                outcome.overlay_file = _overlay_name(outcome)
+                overlays[run] = overlay
+            outcomes.append(outcome)
     return outcomes, overlays
 
 
@@ -397,13 +520,14 @@ def main(argv: Optional[list[str]] = None) -> int:
             output.mkdir(parents=True, exist_ok=True)
             recorder = TopicRecorder(supervisor, output / "recording")
         spinners.start(nodes)
-        outcomes, overlays = run_scenario(supervisor, recorder)
+        outcomes, overlays = run_scenario(supervisor, recorder,
+                                          supervisor.config.every_frame and not args.real)
         report = format_report(outcomes, supervisor.config.base_frame)
         print(report, flush=True)
         if output is not None:
             _write_outputs(output, outcomes, overlays, report)
             print(f"outputs in {output}", flush=True)
-        return 0 if all(outcome.success for outcome in outcomes) else 1
+        return exit_status(outcomes)
     except (KeyboardInterrupt, ExternalShutdownException, CellInterrupted):
         print("cell: interrupted, shutting down", file=sys.stderr)
         return 130

@@ -14,9 +14,16 @@ key (:class:`~mka_ur5_inspire.arm.grasp_request.RequestState`) and the ``phase``
 (:class:`~mka_ur5_inspire.arm.grasp_sequence.Phase`) of the reports whose
 ``request_stamp_ns`` is this task's (the stamp of its wrist pose), so a report about an
 earlier task, or one republished while idle, never decides this one.
+
+Each run ends with a :class:`RunResult`: completed, planned only, refused by a shipped
+limit (grasp_node's structured ``reason`` names a plausibility or degeneracy check of
+``config/grasp.yaml``), or failed (anything else: no keypoints, a dropped request, a
+driver refusal, a failed sequence, a timeout). Keypoints stamped before the run's
+``min_stamp_ns`` (the first stamp of the camera frame the run was meant for) fail it.
 """
 from __future__ import annotations
 
+import enum
 import time
 from dataclasses import dataclass, field
 from typing import Mapping, Optional, Sequence
@@ -25,10 +32,32 @@ import numpy as np
 
 from mka_msgs_py.diagnostics import WARN
 from mka_msgs_py.tasks import parse_task
+from mka_grasp.errors import KeypointError
 from mka_ur5_inspire.arm.grasp_request import RequestState
 from mka_ur5_inspire.arm.grasp_sequence import Phase
 
 TERMINAL_PHASES = (Phase.DONE, Phase.STOPPED, Phase.FAILED)
+
+LIMIT_REASONS = frozenset({KeypointError.CONTACT_SPAN, KeypointError.TRIANGLE_ANGLE,
+                           KeypointError.BELOW_TABLE, KeypointError.COINCIDENT,
+                           KeypointError.COLLINEAR, KeypointError.RESIDUAL})
+"""grasp_node rejection reasons that are its shipped keypoint limits (plausibility ranges,
+degenerate triangles, the optional residual gate): a refusal with a stated reason."""
+
+
+class RunResult(str, enum.Enum):
+    """How one run (a task on one camera frame) ended."""
+
+    RUNNING = "running"
+    COMPLETED = "completed"  # the grasp sequence ended holding the tool
+    PLANNED = "planned"      # the driver planned and did not execute (disarmed, dry run)
+    REFUSED = "refused"      # a shipped keypoint limit refused it, with the reason
+    FAILED = "failed"        # anything else: the chain did not do its job
+
+    @property
+    def acceptable(self) -> bool:
+        """The cell did what it is specified to do (the exit status rule)."""
+        return self in (RunResult.COMPLETED, RunResult.PLANNED, RunResult.REFUSED)
 
 
 @dataclass
@@ -37,11 +66,14 @@ class TaskOutcome:
 
     task: str
     sent_at: float
+    frame: Optional[int] = None
     finished: bool = False
-    success: bool = False
+    result: RunResult = RunResult.RUNNING
     summary: str = "running"
     keypoints: Optional[np.ndarray] = None
     keypoints_frame: str = ""
+    keypoints_stamp_ns: Optional[int] = None
+    overlay_file: str = ""
     wrist: Optional[np.ndarray] = None
     pregrasp: Optional[np.ndarray] = None
     hand_command: Optional[list[int]] = None
@@ -55,6 +87,11 @@ class TaskOutcome:
     errors: list[str] = field(default_factory=list)
 
     @property
+    def success(self) -> bool:
+        """The grasp chain did its job: completed, or planned where the driver may not move."""
+        return self.result in (RunResult.COMPLETED, RunResult.PLANNED)
+
+    @property
     def goal_error_rad(self) -> Optional[float]:
         """Largest |final measured joint - planned goal| (rad), once both are known."""
         if self.trajectory_goal is None or self.final_joints is None:
@@ -66,13 +103,17 @@ class TaskMonitor:
     """Accumulates the events of one task into a :class:`TaskOutcome`.
 
     ``node_names`` maps roles (``perception``, ``grasp``, ``driver``) to the fully
-    qualified node names used in ``/diagnostics``.
+    qualified node names used in ``/diagnostics``. ``frame`` is the recorded camera frame
+    the run is for (``None``: a live stream); keypoints stamped before ``min_stamp_ns``
+    (integer ns) come from an earlier frame and fail the run.
     """
 
-    def __init__(self, task: str, node_names: Mapping[str, str], clock=time.monotonic) -> None:
+    def __init__(self, task: str, node_names: Mapping[str, str], clock=time.monotonic,
+                 frame: Optional[int] = None, min_stamp_ns: int = 0) -> None:
         self._clock = clock
         self._roles = {name: role for role, name in node_names.items()}
-        self.outcome = TaskOutcome(task=task, sent_at=clock())
+        self._min_stamp_ns = int(min_stamp_ns)
+        self.outcome = TaskOutcome(task=task, sent_at=clock(), frame=frame)
         try:
             self._task_names = {task, parse_task(task).name}
         except ValueError:  # an unknown task: the nodes report it under its sentence
@@ -82,14 +123,27 @@ class TaskMonitor:
     def _mark(self, stage: str) -> None:
         self.outcome.stage_latency_s.setdefault(stage, self._clock() - self.outcome.sent_at)
 
-    def _finish(self, success: bool, summary: str) -> None:
+    def _finish(self, result: RunResult, summary: str) -> None:
         if not self.outcome.finished:
-            self.outcome.finished, self.outcome.success, self.outcome.summary = True, success, summary
+            self.outcome.finished, self.outcome.result = True, result
+            self.outcome.summary = summary
             self._mark("finished")
 
-    def on_keypoints(self, points: np.ndarray, frame_id: str) -> None:
+    def on_keypoints(self, points: np.ndarray, frame_id: str, stamp_ns: int) -> None:
+        """Keypoints in ``frame_id``, stamped ``stamp_ns`` (their colour frame's stamp)."""
         self.outcome.keypoints, self.outcome.keypoints_frame = np.asarray(points), frame_id
+        self.outcome.keypoints_stamp_ns = int(stamp_ns)
         self._mark("keypoints")
+        if stamp_ns < self._min_stamp_ns:
+            self.outcome.errors.append(
+                f"keypoints stamped {stamp_ns} ns come from a frame older than this run's "
+                f"frame {self.outcome.frame} (served from {self._min_stamp_ns} ns)")
+            self._finish(RunResult.FAILED, "keypoints from the wrong camera frame")
+
+    def not_sent(self, reason: str) -> None:
+        """The run could not start (its camera frame never reached perception)."""
+        self.outcome.errors.append(reason)
+        self._finish(RunResult.FAILED, "not sent")
 
     def on_pose(self, kind: str, matrix: np.ndarray, stamp_ns: int) -> None:
         """``kind`` is ``wrist`` or ``pregrasp``; ``stamp_ns`` the header stamp (the grasp
@@ -126,7 +180,7 @@ class TaskMonitor:
             return  # readiness, frame conditions, an earlier task
         if level >= WARN:
             self.outcome.errors.append(f"perception: {message}")
-            self._finish(False, "perception failed")
+            self._finish(RunResult.FAILED, "perception failed")
             return
         timings = {key[len("time_"):-len("_s")]: float(value) for key, value in values.items()
                    if key.startswith("time_") and key.endswith("_s")}
@@ -140,7 +194,11 @@ class TaskMonitor:
             self.outcome.rms_residual_m = float(values["rms_residual_m"])
         if level >= WARN and self.outcome.keypoints is not None:
             self.outcome.errors.append(f"grasp: {message}")
-            self._finish(False, "grasp planning failed")
+            if values.get("reason") in LIMIT_REASONS:
+                self._finish(RunResult.REFUSED, f"keypoints refused by grasp_node "
+                                                f"({values['reason']})")
+            else:
+                self._finish(RunResult.FAILED, "grasp planning failed")
 
     def _on_driver(self, level: int, message: str, values: Mapping[str, str]) -> None:
         if self._request_stamp_ns is None or values.get("request_stamp_ns") != str(
@@ -149,12 +207,12 @@ class TaskMonitor:
         request = values.get("request")
         if request == RequestState.DROPPED.value:
             self.outcome.errors.append(f"driver: {message}")
-            self._finish(False, "driver dropped the grasp request")
+            self._finish(RunResult.FAILED, "driver dropped the grasp request")
         elif request == RequestState.REFUSED.value:
             self.outcome.errors.append(f"driver: {message}")
-            self._finish(False, "driver refused the grasp")
+            self._finish(RunResult.FAILED, "driver refused the grasp")
         elif request == RequestState.PLANNED.value:
-            self._finish(True, f"planned only ({values.get('reason', '?')}, not executing)")
+            self._finish(RunResult.PLANNED, f"planned only ({values.get('reason', '?')}, not executing)")
         elif request is None and values.get("phase") in {p.value for p in Phase}:
             self._on_phase(Phase(values["phase"]), message)
 
@@ -164,11 +222,11 @@ class TaskMonitor:
         if phase.value not in self.outcome.driver_phases:
             self.outcome.driver_phases.append(phase.value)
         if phase is Phase.DONE:
-            self._finish(True, "sequence completed: hand closed, arm lifted")
+            self._finish(RunResult.COMPLETED, "sequence completed: hand closed, arm lifted")
         elif phase in TERMINAL_PHASES:
             self.outcome.errors.append(f"driver: {message}")
-            self._finish(False, f"grasp sequence {phase.value}")
+            self._finish(RunResult.FAILED, f"grasp sequence {phase.value}")
 
     def timeout(self) -> None:
         self.outcome.errors.append("timed out waiting for the cell")
-        self._finish(False, "timed out")
+        self._finish(RunResult.FAILED, "timed out")

@@ -159,6 +159,9 @@ class DiagnosticsReporter:
     * standing **conditions** (a backend not connected, a hand that failed to open), set
       by :meth:`set_condition` and held until :meth:`clear_condition`.
 
+    Beside them, :meth:`set_state` keeps running-state values (the newest frame's stamp)
+    that every status carries; they are not events.
+
     The published status is the worst of them (conditions win ties), so an error that
     still holds is never overwritten by a later "ready". It is published at once on
     every change and again every ``period_s`` seconds, so a node that falls silent is
@@ -178,6 +181,7 @@ class DiagnosticsReporter:
         self._lock = threading.Lock()
         self._outcome = _Entry(OK, "starting", {})
         self._conditions: dict[str, _Entry] = {}
+        self._state: dict[str, Any] = {}
         self._update = 0
         self._publisher = node.create_publisher(DiagnosticArray, topic, 10)
         # its own group: with a multi-threaded executor the repeat runs during long callbacks
@@ -241,6 +245,13 @@ class DiagnosticsReporter:
             self._node.get_logger().info(f"cleared: {removed.message}")
             self.publish()
 
+    def set_state(self, key: str, value: Any) -> None:
+        """Set a running-state value that every status carries from now on under ``key``.
+        Not an event: ``update`` stays, nothing is published at once; the next status (at
+        most ``period_s`` later) carries it."""
+        with self._lock:
+            self._state[key] = value
+
     def publish(self) -> None:
         """Publish the current status now (also called every ``period_s``)."""
         entry = self._current()
@@ -251,13 +262,15 @@ class DiagnosticsReporter:
     def _current(self) -> _Entry:
         with self._lock:
             outcome, conditions, update = self._outcome, dict(self._conditions), self._update
+            state = dict(self._state)
         worst = max(conditions.values(), key=lambda c: c.level, default=None)
         if worst is None or worst.level < outcome.level:
-            values = dict(outcome.values)
+            values = {**state, **outcome.values}
             if conditions:
                 values["conditions"] = ", ".join(sorted(conditions))
             return _Entry(outcome.level, outcome.message, {**values, "update": update})
-        values = {**outcome.values, **worst.values, "conditions": ", ".join(sorted(conditions)),
+        values = {**state, **outcome.values, **worst.values,
+                  "conditions": ", ".join(sorted(conditions)),
                   "last_outcome": outcome.message, "update": update}
         return _Entry(worst.level, worst.message, values)
 

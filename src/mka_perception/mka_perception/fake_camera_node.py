@@ -3,8 +3,19 @@
 Publishes the recorded colour, aligned depth and camera_info (and any other listed
 topic) with their original relative timing, optionally looped, sped up or slowed down,
 and restamped to now. Rename outputs with ROS remapping, e.g.
-``--ros-args -r /camera/camera/color/image_raw:=/cam/color``. Timing lives in
-:mod:`mka_msgs_py.recording.replay`; this module only translates to rclpy.
+``--ros-args -r /camera/camera/color/image_raw:=/cam/color``.
+
+``frame_index`` >= 0 serves one recorded frame alone (its colour, depth and camera_info),
+looped like a still camera; in an ``mka-sim-record`` recording each frame is one
+placement of the tools. It is the one parameter applied when set
+(``ros2 param set /fake_camera_node frame_index 2``): the node then restarts the replay
+on that frame, and a value outside the recording, or a frame that lacks a topic, is
+refused with the reason while the node keeps serving what it served. ``/diagnostics``
+says what is served (``frame_index``, ``frames`` in the recording) and from which
+restamped stamp on (``serving_since_ns``: every message of the current selection is
+stamped at or after it, every earlier one before it, when ``restamp`` is on). Timing
+lives in :mod:`mka_msgs_py.recording.replay`, frames in
+:mod:`mka_msgs_py.recording.frame_index`; this module only translates to rclpy.
 """
 from __future__ import annotations
 
@@ -17,10 +28,15 @@ from mka_msgs_py.contract import CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
 from mka_msgs_py.diagnostics import OK, WARN
 from mka_msgs_py.message_types import message_class
 from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config, run_node_main
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
-from mka_msgs_py.recording import DueMessage, Recording, RecordingError, ReplayConfig, Replayer
+from mka_msgs_py.recording import (DueMessage, FrameIndex, FrameSelectionError, Recording,
+                                   RecordingError, ReplayConfig, Replayer)
+
+WHOLE_RECORDING = -1
+"""``frame_index`` value that replays the whole recording."""
 
 
 @dataclass(frozen=True)
@@ -32,6 +48,11 @@ class FakeCameraParams:
     restamp: replace header stamps by now (+ the message's offset in the recording).
     poll_period_s: how often the node checks for due messages, seconds.
     diagnostics_period_s: how often the replay state goes to /diagnostics, seconds.
+    frame_index: -1 replays the whole recording; k >= 0 serves recorded frame k alone
+        (0-based, in recording order), looped. Applied when set at run time.
+    frame_topic: the topic whose messages define the frames (one of ``topics``).
+    frame_tolerance_s: how far another topic's header stamp may lie from a frame's
+        ``frame_topic`` stamp and still belong to that frame, seconds.
     """
 
     bag_path: str = ""
@@ -39,6 +60,13 @@ class FakeCameraParams:
     restamp: bool = True
     poll_period_s: float = 0.005
     diagnostics_period_s: float = 1.0
+    frame_index: int = WHOLE_RECORDING
+    frame_topic: str = COLOR_TOPIC
+    frame_tolerance_s: float = 0.02
+
+
+LIVE_PARAMETERS = ("frame_index",)
+"""Applied when set (every other parameter is read-only)."""
 
 
 def _stamp_ns(stamp: Any) -> int:
@@ -50,25 +78,63 @@ class FakeCameraNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("fake_camera_node", **kwargs)
-        self.params = declare_config(self, FakeCameraParams)
-        replay = declare_config(self, ReplayConfig)
+        self.params = declare_config(self, FakeCameraParams, live=LIVE_PARAMETERS)
+        self.replay_config = declare_config(self, ReplayConfig)
         self.diagnostics = DiagnosticsReporter(self)
-        topics = list(self.params.topics)
+        self.topics = list(self.params.topics)
         if not self.params.bag_path:
             raise RecordingError("parameter bag_path is empty: name the rosbag2 folder to replay")
-        self.recording = Recording(self.params.bag_path, required_topics=topics)
-        self.replayer = Replayer(lambda: self.recording.messages(topics),
-                                 self.recording.start_time_ns, self.recording.duration_ns, replay)
-        self._classes = {topic: message_class(self.recording.topics[topic]) for topic in topics}
+        self.recording = Recording(self.params.bag_path, required_topics=self.topics)
+        self.frames = FrameIndex(self.recording, self.topics, self.params.frame_topic,
+                                 self.params.frame_tolerance_s)
+        self._classes = {topic: message_class(self.recording.topics[topic])
+                         for topic in self.topics}
         self._outputs = {topic: self.create_publisher(cls, topic, camera_qos())
                             for topic, cls in self._classes.items()}
         self._errors = 0
+        self._timer = self.create_timer(self.params.poll_period_s, self._tick)
+        self._serve(self.params.frame_index)  # a bad start-up value ends the node, clearly
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.create_timer(self.params.diagnostics_period_s, self._report)
+
+    def _replayer_for(self, frame_index: int) -> tuple[Replayer, str]:
+        """A replayer of the whole recording or of one frame, and what it serves in words."""
+        config = self.replay_config
+        if frame_index == WHOLE_RECORDING:
+            return Replayer(lambda: self.recording.messages(self.topics),
+                            self.recording.start_time_ns, self.recording.duration_ns,
+                            config), f"replaying {self.recording.path.name}"
+        if isinstance(frame_index, int) and frame_index < WHOLE_RECORDING:
+            raise FrameSelectionError(f"frame_index must be {WHOLE_RECORDING} (the whole "
+                                      f"recording) or a frame 0..{self.frames.count - 1}, got "
+                                      f"{frame_index}")
+        frame = self.frames.frame(frame_index)
+        return Replayer(lambda: frame.messages, frame.earliest_ns,
+                        frame.messages[-1].log_time_ns - frame.earliest_ns, config), \
+            f"serving frame {frame_index} of {self.recording.path.name}"
+
+    def _serve(self, frame_index: int) -> None:
+        """Start replaying ``frame_index`` from now (raises for a bad value, changing nothing)."""
+        replayer, what = self._replayer_for(frame_index)
+        self.replayer, self.frame_index, self._what = replayer, frame_index, what
         self._start_wall = time.monotonic()
         self._start_ros_ns = self.get_clock().now().nanoseconds
-        self._timer = self.create_timer(self.params.poll_period_s, self._tick)
-        self.create_timer(self.params.diagnostics_period_s, self._report)
-        self.get_logger().info(f"replaying {self.recording.path} topics {topics} "
-                               f"at rate {replay.rate} (loop={replay.loop})")
+        if self._timer.is_canceled():
+            self._timer.reset()
+        self.get_logger().info(f"{what}: topics {self.topics} at rate "
+                               f"{self.replay_config.rate} (loop={self.replay_config.loop})")
+        self._report()
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        for parameter in parameters:
+            if parameter.name == "frame_index":
+                try:
+                    self._serve(parameter.value)
+                except FrameSelectionError as error:
+                    self.diagnostics.report(WARN, f"frame_index {parameter.value!r} refused: "
+                                            f"{error}", self._state())
+                    return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
 
     def _tick(self) -> None:
         for due in self.replayer.due(time.monotonic() - self._start_wall):
@@ -96,12 +162,16 @@ class FakeCameraNode(Node):
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(new_ns, 1_000_000_000)
         publisher.publish(msg)
 
+    def _state(self) -> dict[str, Any]:
+        return {"frame_index": self.frame_index, "frames": self.frames.count,
+                "serving_since_ns": self._start_ros_ns, "published": self.replayer.published,
+                "loop": self.replayer.loop_index, "skipped": self._errors,
+                "rate": self.replay_config.rate}
+
     def _report(self) -> None:
-        state = "finished" if self.replayer.finished else "replaying"
-        self.diagnostics.report(
-            WARN if self._errors else OK, f"{state} {self.recording.path.name}",
-            {"published": self.replayer.published, "loop": self.replayer.loop_index,
-             "skipped": self._errors, "rate": self.replayer.config.rate})
+        state = "finished" if self.replayer.finished else "running"
+        self.diagnostics.report(WARN if self._errors else OK, f"{self._what} ({state})",
+                                self._state())
 
     def destroy_node(self) -> None:
         self.recording.close()

@@ -10,7 +10,9 @@ arrives before a complete fresh pair waits for one up to ``task_timeout_s``. Cam
 checked against ``camera_info.*`` limits and the keypoints against the ``working_volume.*``
 box (robot base frame). Results: ``/mka/keypoints`` (PoseArray, roles in contract order,
 header = colour stamp + output frame), a debug overlay, markers and ``/diagnostics`` with
-per-stage timings. Any failure is a diagnostic and no keypoints; the node keeps running.
+per-stage timings; every status also carries ``newest_pair_stamp_ns``, the colour stamp
+(integer ns) of the newest complete pair a task would use now, so a supervisor can tell
+which frames the node holds before it sends a task. Any failure is a diagnostic and no keypoints; the node keeps running.
 """
 from __future__ import annotations
 
@@ -152,6 +154,11 @@ class KeypointNode(Node):
                 return
             self.diagnostics.clear_condition(condition)
             add(stamp_to_sec(msg.header.stamp), msg)
+            newest = self.pairer.latest()
+            if newest is not None:
+                stamp = newest.color.msg.header.stamp
+                self.diagnostics.set_state("newest_pair_stamp_ns",
+                                           int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec))
             if self.pending is not None:
                 self._answer_pending(final=False)
         except Exception as error:  # a node never dies on a message

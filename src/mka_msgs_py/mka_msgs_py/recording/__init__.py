@@ -7,6 +7,8 @@ Modules:
 
 - :mod:`.errors` — Typed errors of the recording I/O: each names the file or topics at
   fault.
+- :mod:`.frame_index` — Which recorded messages make up each camera frame, so one frame
+  can be served alone.
 - :mod:`.frames` — RGB-D frames (numpy) read from a recording: colour, aligned depth and
   intrinsics per stamp.
 - :mod:`.messages` — Build rosbags (``ROS2_JAZZY`` typestore) message objects from numpy
@@ -19,6 +21,7 @@ Modules:
   rosbags.
 """
 from .errors import MissingTopicsError, RecordingError, RecordingNotFoundError
+from .frame_index import FrameIndex, FrameSelectionError, RecordedFrame
 from .frames import RgbdFrame, read_rgbd_frames
 from .messages import TYPESTORE, camera_info_message, image_message, joint_state_message
 from .reader import RecordedMessage, Recording, bag_folder
@@ -26,7 +29,8 @@ from .replay import DueMessage, ReplayConfig, Replayer
 from .writer import RecordingWriter
 
 __all__ = [
-    "MissingTopicsError", "RecordingError", "RecordingNotFoundError", "RgbdFrame",
+    "MissingTopicsError", "RecordingError", "RecordingNotFoundError", "FrameIndex",
+    "FrameSelectionError", "RecordedFrame", "RgbdFrame",
     "read_rgbd_frames", "TYPESTORE", "camera_info_message", "image_message",
     "joint_state_message", "RecordedMessage", "Recording", "bag_folder", "DueMessage",
     "ReplayConfig", "Replayer", "RecordingWriter",
