@@ -1,18 +1,23 @@
-"""fake_camera_node through real rclpy/DDS: encodings, frames, restamping, remapping, errors."""
+"""fake_camera_node through real rclpy/DDS: encodings, frames, restamping, remapping, errors,
+one recorded frame served alone and switched at run time."""
 from __future__ import annotations
 
 import subprocess
 import time
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from mka_msgs_py.contract import CAMERA_FRAME, CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
+from mka_msgs_py.diagnostics import WARN, status_level, status_values
 from mka_msgs_py.images import image_to_numpy
 from mka_msgs_py.node_tools import camera_qos, stamp_to_sec
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo, Image
 
 from tests.ros_harness import executable, ros_harness, run_node, wait_for
 
-from .conftest import HEIGHT, WIDTH
+from .conftest import FRAMES, HEIGHT, WIDTH
 
 pytestmark = pytest.mark.ros
 REMAPPED_COLOR = "/sim/color"
@@ -44,12 +49,67 @@ def test_replays_with_encodings_frames_restamp_and_remap(tiny_mcap):
     assert set(color_stamps[1:-1]) <= depth_stamps, "colour and depth of a frame share a stamp"
 
 
+def _stamp_ns(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def test_serves_one_frame_refuses_a_bad_one_and_switches_at_run_time(tiny_mcap):
+    """frame_index:=2 serves frame 2 alone (red channel = frame index); setting a frame the
+    recording lacks is refused with the reason while frame 2 keeps coming; setting 1 serves
+    frame 1, and every colour frame stamped from serving_since_ns on is frame 1."""
+    colours: list[tuple[int, int]] = []  # (stamp ns, red value = recorded frame index)
+    statuses: list = []
+    with ros_harness() as ros:
+        node = ros.node("frame_listener")
+        node.create_subscription(
+            Image, COLOR_TOPIC, lambda m: colours.append((_stamp_ns(m), int(image_to_numpy(m)[1, 1, 0]))),
+            camera_qos())
+        node.create_subscription(DiagnosticArray, "/diagnostics", lambda a: statuses.extend(
+            s for s in a.status if s.name == "/fake_camera_node"), 50)
+        client = node.create_client(SetParameters, "/fake_camera_node/set_parameters")
+
+        def set_frame(value):
+            future = client.call_async(SetParameters.Request(
+                parameters=[Parameter("frame_index", value=value).to_parameter_msg()]))
+            assert wait_for(future.done, timeout=30.0)
+            return future.result().results[0]
+
+        def serving(index) -> list[dict]:
+            return [status_values(s) for s in statuses
+                    if status_values(s).get("frame_index") == str(index)]
+
+        args = ["--ros-args", "-p", f"bag_path:={tiny_mcap}", "-p", "frame_index:=2"]
+        with run_node("mka_perception", "fake_camera_node", args) as process:
+            assert wait_for(lambda: len(colours) >= 3 and serving(2), timeout=30.0), colours
+            assert {red for _, red in colours} == {2}
+            assert serving(2)[-1]["frames"] == str(FRAMES)
+            assert client.wait_for_service(timeout_sec=30.0)
+            refused = set_frame(FRAMES)
+            assert not refused.successful
+            assert f"holds {FRAMES} frames" in refused.reason, refused.reason
+            assert wait_for(lambda: any(status_level(s) == WARN and "refused" in s.message
+                                        for s in statuses), timeout=10.0)
+            seen = len(colours)
+            assert wait_for(lambda: len(colours) >= seen + 3, timeout=30.0), "node stopped"
+            assert {red for _, red in colours} == {2}, "a refused value changes nothing"
+            assert set_frame(1).successful
+            assert wait_for(lambda: serving(1), timeout=30.0)
+            since = int(serving(1)[-1]["serving_since_ns"])
+            assert wait_for(lambda: sum(stamp >= since for stamp, _ in colours) >= 3,
+                            timeout=30.0)
+            assert process.poll() is None
+    assert {red for stamp, red in colours if stamp >= since} == {1}
+    assert {red for stamp, red in colours if stamp < since} == {2}
+
+
 @pytest.mark.parametrize("args, message", [
     (["-p", "bag_path:=/no/such/bag"], "no rosbag2 recording"),
     (["-p", "topics:=[/camera/camera/color/image_raw, /absent]"], "/absent"),
+    (["-p", "frame_index:=9"], f"holds {FRAMES} frames"),
+    (["-p", "frame_index:=-2"], "frame_index must be -1 (the whole recording) or a frame"),
 ])
-def test_bad_recording_or_topics_exit_with_a_clear_error(tiny_mcap, args, message):
-    if "topics:=" in args[1]:
+def test_bad_recording_topics_or_frame_exit_with_a_clear_error(tiny_mcap, args, message):
+    if "bag_path:=" not in args[1]:
         args = ["-p", f"bag_path:={tiny_mcap}", *args]
     result = subprocess.run([str(executable("mka_perception", "fake_camera_node")),
                              "--ros-args", *args], capture_output=True, text=True, timeout=60)
