@@ -27,10 +27,11 @@ def executable(package: str, name: str) -> str:
     return str(REPO / "install" / package / "lib" / package / name)
 
 
-def record_scene(path: Path, tools: Sequence[str] = ("drill",), seed: int = 0) -> Path:
-    """Render a one-frame simulated scene into a new rosbag2 folder ``path``."""
+def record_scene(path: Path, tools: Sequence[str] = ("drill",), seed: int = 0,
+                 frames: int = 1) -> Path:
+    """Render a simulated scene (each frame a new placement) into a new rosbag2 folder."""
     subprocess.run([executable("mka_sim", "mka-sim-record"), "--output", str(path),
-                    "--frames", "1", "--seed", str(seed), "--tools", *tools], check=True,
+                    "--frames", str(frames), "--seed", str(seed), "--tools", *tools], check=True,
                    cwd=REPO, env=dict(os.environ), capture_output=True, timeout=300)
     return path
 
@@ -129,11 +130,11 @@ def run_cell(folder: Path, recording: Path, seed: int, tasks: Sequence[str],
              enable_motion: bool = True, camera_topics: Sequence[str] | None = None
              ) -> tuple[list[dict], Path, int, str]:
     """Run the installed ``cell`` on ``recording``; returns (report, output folder,
-    exit code, console output)."""
+    exit code, console output); the report is the list of runs of ``report.json``."""
     config_path = write_cell_config(folder, recording, seed, tasks, enable_motion, camera_topics)
     done = subprocess.run([executable("mka_bringup", "cell"), "--config", str(config_path)],
                           cwd=REPO, env=dict(os.environ), capture_output=True, text=True,
                           timeout=600)
     (output,) = (folder / "out").iterdir()
-    report = json.loads((output / "report.json").read_text())
+    report = json.loads((output / "report.json").read_text())["runs"]
     return report, output, done.returncode, done.stdout + done.stderr

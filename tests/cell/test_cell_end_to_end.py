@@ -5,7 +5,8 @@ fake_arm_node, and its output recording and report are checked stage by stage.
 The model is untrained, so the scenario (``cell_scenario.py``) picks, under the shipped KGT
 limits, a random-init seed whose keypoints give a plausible, reachable grasp. What is under
 test is the chain: messages, frames, stamps, KGT consistency, limits, execution and the
-failure paths.
+failure paths, and the loop that runs every task on every recorded frame (placement) in
+turn, each on the keypoints of its own frame.
 """
 from __future__ import annotations
 
@@ -79,6 +80,7 @@ def test_two_tasks_run_through_every_stage(armed_run):
         assert outcome["keypoints_frame"] == "base_link"
         assert outcome["goal_error_rad"] < 0.02
     assert first["hand_command"] != second["hand_command"], "each task has its own gesture"
+    assert [outcome["frame"] for outcome in report] == [0, 0, 0], "one recorded frame"
     assert returncode == 1, "one task (Press Banana) failed, so the cell exits 1"
     assert not unknown["success"] and unknown["summary"] == "perception failed"
     assert "unknown tool 'banana'" in unknown["errors"][0]
@@ -141,20 +143,59 @@ def test_disarmed_driver_plans_but_nothing_moves(tmp_path, recording, seed):
     assert returncode == 0
 
 
-def test_depth_dropout_gives_diagnostics_and_no_motion(tmp_path, recording, seed):
+def test_depth_dropout_sends_no_task_and_nothing_moves(tmp_path, recording, seed):
+    """Without depth keypoint_node never holds a complete frame, so the cell never sends
+    the task: the run fails with that reason."""
     colour_only = ["/camera/camera/color/image_raw", "/camera/camera/color/camera_info"]
     report, output, returncode, log = run_cell(tmp_path, recording, seed, TASKS[:1],
                                                 camera_topics=colour_only)
     (outcome,) = report
-    assert not outcome["success"] and outcome["summary"] == "perception failed", log
-    assert "missing depth" in outcome["errors"][0]
+    assert outcome["result"] == "failed" and outcome["summary"] == "not sent", log
+    assert "keypoint_node held no complete colour/depth/camera_info frame" in outcome["errors"][0]
+    assert _messages(output, "/mka/task") == []
     assert _messages(output, "/mka/keypoints") == []
     assert _arm_goals(output, "goal accepted") == set()
     assert returncode == 1
 
 
+@pytest.fixture(scope="module")
+def two_placements(tmp_path_factory) -> Path:
+    """Two frames, each a new placement of the drill."""
+    return record_scene(tmp_path_factory.mktemp("scenes") / "drill2", seed=3, frames=2)
+
+
+def test_every_task_runs_on_every_frame_on_that_frames_keypoints(tmp_path, two_placements):
+    """One task, two placements, disarmed: run i is frame i, and its keypoints are what the
+    same model computes offline on recorded frame i (so they came from that frame)."""
+    from mka_msgs_py.config import config_from_parameters, node_parameters
+    from mka_perception.geometry.lifting import LiftingConfig
+    from mka_perception.masks.depth_masks import DepthMaskConfig
+    from mka_perception.pipeline import KeypointPredictor, PredictorConfig
+
+    report, output, returncode, log = run_cell(tmp_path, two_placements, 0, TASKS[:1],
+                                                enable_motion=False)
+    assert [(run["frame"], run["task"]) for run in report] == [(0, TASKS[0]), (1, TASKS[0])], log
+    perception = node_parameters("perception.yaml", "keypoint_node")
+    predictor = KeypointPredictor(
+        config_from_parameters(PredictorConfig, perception, init_seed=0),
+        depth_masks=config_from_parameters(DepthMaskConfig, perception, "depth_masks"),
+        lifting=config_from_parameters(LiftingConfig, perception, "lifting"))
+    frames = list(read_rgbd_frames(two_placements))
+    assert len(frames) == 2
+    expected = [predictor.predict(f.rgb, f.depth_m, f.intrinsics, TASKS[0]).require_valid().points
+                for f in frames]
+    assert np.linalg.norm(expected[0] - expected[1], axis=1).max() > 0.01, "two placements"
+    for run, points in zip(report, expected):
+        np.testing.assert_allclose(run["keypoints"], points, atol=1e-4)
+        assert run["result"] in ("planned", "refused", "failed"), run
+    assert _arm_goals(output, "goal accepted") == set(), "disarmed: nothing moves"
+    acceptable = all(run["result"] in ("planned", "refused") for run in report)
+    assert returncode == (0 if acceptable else 1), log[-2000:]
+
+
 def test_sigterm_while_waiting_shuts_the_cell_down(tmp_path, recording):
-    """No camera_info ever arrives, so the cell waits for frames; SIGTERM must end it."""
+    """No depth or camera_info ever arrives, so the cell waits for keypoint_node to hold a
+    frame; SIGTERM must end it."""
     config = write_cell_config(tmp_path, recording, 0, TASKS[:1], startup_timeout_s=300.0,
                                camera_topics=["/camera/camera/color/image_raw"])
     process = subprocess.Popen([executable("mka_bringup", "cell"), "--config", str(config)],
@@ -165,7 +206,8 @@ def test_sigterm_while_waiting_shuts_the_cell_down(tmp_path, recording):
                      daemon=True).start()
     try:
         seen = []
-        while not any("waiting for camera frames and joint states" in line for line in seen):
+        while not any("waiting for keypoint_node to hold a complete frame" in line
+                      for line in seen):
             seen.append(lines.get(timeout=300.0))  # however slow start-up is under load
             assert seen[-1] or process.poll() is None, "".join(seen)
         process.send_signal(signal.SIGTERM)

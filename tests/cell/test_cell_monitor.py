@@ -1,10 +1,12 @@
-"""TaskMonitor: when a task is over and how it ended; the report built from it."""
+"""TaskMonitor: when a run (a task on a camera frame) is over and how it ended; the report
+built from it, with its summary line and exit status rule."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from mka_bringup.cell_monitor import TaskMonitor
-from mka_bringup.cell_report import format_report, outcome_to_json
+from mka_bringup.cell_monitor import RunResult, TaskMonitor
+from mka_bringup.cell_report import exit_status, format_report, outcome_to_json, report_to_json
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 
 NAMES = {"perception": "/keypoint_node", "grasp": "/grasp_node", "driver": "/driver_node"}
@@ -20,14 +22,15 @@ def test_an_unknown_task_is_followed_under_its_sentence():
     assert monitor.outcome.finished and monitor.outcome.summary == "perception failed"
 
 
-def _monitor() -> TaskMonitor:
-    return TaskMonitor("Press Drill", NAMES, clock=iter(np.arange(0.0, 100.0, 0.5)).__next__)
+def _monitor(task: str = "Press Drill", frame=None, min_stamp_ns: int = 0) -> TaskMonitor:
+    return TaskMonitor(task, NAMES, clock=iter(np.arange(0.0, 100.0, 0.5)).__next__,
+                       frame=frame, min_stamp_ns=min_stamp_ns)
 
 
 def _through_planning(monitor: TaskMonitor) -> None:
     monitor.on_diagnostic("/keypoint_node", OK, "keypoints published",
                           {"time_backbone_s": "0.4", "time_total_s": "0.6", "task": "press_drill"})
-    monitor.on_keypoints(np.eye(3), "base_link")
+    monitor.on_keypoints(np.eye(3), "base_link", STAMP)
     monitor.on_diagnostic("/grasp_node", OK, "planned press_drill",
                           {"rms_residual_m": "0.004", "task": "press_drill"})
     monitor.on_pose("pregrasp", np.eye(4), STAMP)
@@ -49,7 +52,7 @@ def test_full_grasp_succeeds_only_after_this_sequence_ends():
         monitor.on_diagnostic("/driver_node", OK, f"{phase}: ...", {"phase": phase, **THIS})
     monitor.on_joint_state([0.1] * 5 + [0.12])
     outcome = monitor.outcome
-    assert outcome.finished and outcome.success
+    assert outcome.finished and outcome.success and outcome.result is RunResult.COMPLETED
     assert outcome.summary == "sequence completed: hand closed, arm lifted"
     assert outcome.driver_phases[-1] == "done_holding"
     assert outcome.rms_residual_m == 0.004
@@ -74,12 +77,55 @@ def test_grasp_rejection_after_keypoints_ends_the_task_but_startup_warning_does_
     monitor = _monitor()
     monitor.on_diagnostic("/grasp_node", WARN, "waiting for a task", {})
     assert not monitor.outcome.finished
-    monitor.on_keypoints(np.eye(3), "base_link")
+    monitor.on_keypoints(np.eye(3), "base_link", STAMP)
     monitor.on_diagnostic("/grasp_node", ERROR, "keypoints rejected: no task", {"task": ""})
     assert not monitor.outcome.finished
-    monitor.on_diagnostic("/grasp_node", ERROR, "keypoints rejected: collinear",
-                          {"task": "press_drill"})
+    monitor.on_diagnostic("/grasp_node", ERROR, "keypoints rejected: internal",
+                          {"task": "press_drill", "reason": "internal_error"})
     assert monitor.outcome.finished and monitor.outcome.summary == "grasp planning failed"
+    assert monitor.outcome.result is RunResult.FAILED
+
+
+@pytest.mark.parametrize("reason", ["triangle_angle_out_of_range", "contact_span_out_of_range",
+                                    "below_table", "collinear", "coincident"])
+def test_a_shipped_keypoint_limit_refuses_with_its_reason(reason):
+    monitor = _monitor()
+    monitor.on_keypoints(np.eye(3), "base_link", STAMP)
+    monitor.on_diagnostic("/grasp_node", ERROR, f"keypoints rejected: {reason}: ...",
+                          {"task": "press_drill", "reason": reason})
+    outcome = monitor.outcome
+    assert outcome.finished and outcome.result is RunResult.REFUSED and not outcome.success
+    assert outcome.summary == f"keypoints refused by grasp_node ({reason})"
+    assert outcome.errors == [f"grasp: keypoints rejected: {reason}: ..."]
+
+
+@pytest.mark.parametrize("reason", ["stale", "unknown_frame", "internal_error", "no_task"])
+def test_other_grasp_rejections_are_failures(reason):
+    monitor = _monitor()
+    monitor.on_keypoints(np.eye(3), "base_link", STAMP)
+    monitor.on_diagnostic("/grasp_node", WARN, f"keypoints rejected: {reason}",
+                          {"task": "press_drill", "reason": reason})
+    assert monitor.outcome.result is RunResult.FAILED
+
+
+def test_keypoints_stamped_before_the_runs_frame_fail_the_run():
+    """The run is for frame 1, served from STAMP on: keypoints of an older frame fail it."""
+    monitor = _monitor(frame=1, min_stamp_ns=STAMP)
+    monitor.on_keypoints(np.eye(3), "base_link", STAMP - 1)
+    outcome = monitor.outcome
+    assert outcome.finished and outcome.result is RunResult.FAILED
+    assert outcome.summary == "keypoints from the wrong camera frame"
+    assert "older than this run's frame 1" in outcome.errors[0]
+    current = _monitor(frame=1, min_stamp_ns=STAMP)
+    current.on_keypoints(np.eye(3), "base_link", STAMP)
+    assert not current.outcome.finished and current.outcome.keypoints_stamp_ns == STAMP
+
+
+def test_a_run_not_sent_fails_with_its_reason():
+    monitor = _monitor(frame=2)
+    monitor.not_sent("keypoint_node reported no complete frame pair")
+    assert monitor.outcome.result is RunResult.FAILED and monitor.outcome.summary == "not sent"
+    assert monitor.outcome.errors == ["keypoint_node reported no complete frame pair"]
 
 
 def test_disarmed_driver_plans_only_and_earlier_driver_reports_are_ignored():
@@ -93,6 +139,7 @@ def test_disarmed_driver_plans_only_and_earlier_driver_reports_are_ignored():
     monitor.on_diagnostic("/driver_node", OK, "planned (disarmed, not executing)",
                           {"phase": "idle", "request": "planned", "reason": "disarmed", **THIS})
     assert monitor.outcome.finished and monitor.outcome.success
+    assert monitor.outcome.result is RunResult.PLANNED
     assert monitor.outcome.summary == "planned only (disarmed, not executing)"
 
 
@@ -105,6 +152,7 @@ def test_driver_refusal_and_stop_fail_the_task():
                           {"phase": "idle", "request": "refused", **THIS})
     assert refused.outcome.finished and not refused.outcome.success
     assert refused.outcome.summary == "driver refused the grasp"
+    assert refused.outcome.result is RunResult.FAILED
     dropped = _monitor()
     _through_planning(dropped)
     dropped.on_diagnostic("/driver_node", ERROR, "grasp request ... dropped: stale",
@@ -136,12 +184,57 @@ def test_report_names_every_stage_and_json_is_plain():
     monitor.on_diagnostic("/driver_node", OK, "planned (dry run, not executing)",
                           {"phase": "idle", "request": "planned", "reason": "dry run", **THIS})
     text = format_report([monitor.outcome], "base_link")
-    for expected in ("Task 'Press Drill': OK", "functional_finger", "KGT residual       4.0 mm",
-                     "plan duration      3.50 s", "hand closed shape  [100, 100, 100, 0, 500, 900]",
-                     "perception         backbone 400 ms", "1/1 tasks succeeded"):
+    for expected in ("Task 'Press Drill' on the live camera: PLANNED", "functional_finger",
+                     "KGT residual       4.0 mm", "plan duration      3.50 s",
+                     "hand closed shape  [100, 100, 100, 0, 500, 900]",
+                     "perception         backbone 400 ms",
+                     "0/1 runs completed the grasp chain, 1 planned only"):
         assert expected in text
     data = outcome_to_json(monitor.outcome)
     assert data["keypoints"] == np.eye(3).tolist() and data["plan_duration_s"] == 3.5
+    assert data["result"] == "planned" and data["success"] is True
+
+
+def _ended(task: str, frame: int, result: RunResult) -> TaskMonitor:
+    monitor = _monitor(task, frame=frame)
+    if result is RunResult.COMPLETED:
+        _through_planning(monitor)
+        monitor.on_diagnostic("/driver_node", OK, "done", {"phase": "done_holding", **THIS})
+    elif result is RunResult.REFUSED:
+        monitor.on_keypoints(np.eye(3), "base_link", STAMP)
+        monitor.on_diagnostic("/grasp_node", ERROR, "keypoints rejected: triangle_angle_out_"
+                              "of_range: 8.7 deg", {"task": task, "reason": "triangle_angle_out_of_range"})
+    else:
+        monitor.timeout()
+    assert monitor.outcome.result is result
+    return monitor
+
+
+def test_report_lists_every_run_with_its_frame_and_states_the_exit_status():
+    runs = [_ended("Press Drill", 0, RunResult.COMPLETED).outcome,
+            _ended("Hold Drill", 0, RunResult.REFUSED).outcome,
+            _ended("Press Drill", 1, RunResult.COMPLETED).outcome]
+    text = format_report(runs, "base_link")
+    assert "Task 'Hold Drill' on frame 0: REFUSED" in text
+    table = text.split("Runs:\n", 1)[1].splitlines()
+    assert table[1].split()[:3] == ["0", "Press", "Drill"] and "completed" in table[1]
+    assert "refused" in table[2] and "triangle_angle_out_of_range: 8.7 deg" in table[2]
+    assert "2/3 runs completed the grasp chain, 0 planned only, 1 refused by a shipped limit, " \
+           "0 failed" in text
+    assert exit_status(runs) == 0 and text.endswith(
+        "exit status 0 (every run completed or was refused by a shipped limit)")
+    data = report_to_json(runs)
+    assert [run["frame"] for run in data["runs"]] == [0, 0, 1]
+    assert data["counts"] == {"completed": 2, "planned": 0, "refused": 1, "failed": 0}
+    assert data["exit_status"] == 0
+
+
+def test_any_failed_run_or_no_run_makes_the_exit_status_1():
+    runs = [_ended("Press Drill", 0, RunResult.COMPLETED).outcome,
+            _ended("Press Drill", 1, RunResult.FAILED).outcome]
+    assert exit_status(runs) == 1 and report_to_json(runs)["exit_status"] == 1
+    assert format_report(runs, "base_link").endswith("exit status 1 (a run failed)")
+    assert exit_status([]) == 1
 
 
 def test_real_cell_loads_no_fake_or_demo_parameters():

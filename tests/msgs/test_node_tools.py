@@ -102,6 +102,26 @@ def test_reporter_republishes_the_current_state_while_idle():
     assert [changes.is_new(s) for s in repeats] == [True] + [False] * (len(repeats) - 1)
 
 
+def test_state_values_ride_on_every_status_without_being_events():
+    """keypoint_node's newest frame stamp: carried by each status, under a condition too,
+    and never counted as a change (a listener's RepeatFilter sees no new event)."""
+    with ros_harness() as harness:
+        node = harness.node("state_node")
+        statuses = _Statuses(harness, "/state_node")
+        reporter = DiagnosticsReporter(node, period_s=0.2)
+        reporter.report(OK, "ready")
+        reporter.set_state("newest_pair_stamp_ns", 1700000000123456789)
+        assert wait_for(lambda: statuses.last() is not None and status_values(
+            statuses.last()).get("newest_pair_stamp_ns") == "1700000000123456789")
+        assert status_values(statuses.last())["update"] == "1"
+        reporter.set_condition("color_stamps", WARN, "dropping colour frames")
+        reporter.set_state("newest_pair_stamp_ns", 1700000000223456789)
+        assert wait_for(lambda: status_values(statuses.last()).get(
+            "newest_pair_stamp_ns") == "1700000000223456789")
+        current = statuses.last()
+        assert status_level(current) == WARN and status_values(current)["update"] == "2"
+
+
 def test_standing_condition_is_not_hidden_by_a_later_ready():
     """The driver published OK "ready" right after its start-up ERRORs; a condition holds
     the worst state until it is cleared."""

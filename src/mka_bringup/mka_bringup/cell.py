@@ -469,9 +469,13 @@ def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder],
             if frame is not None:
                 log.info(f"frame {frame} ({position}/{len(frames)}): serving it")
                 since_ns = supervisor.serve_frame(frame, config.frame_timeout_s)
+            log.info(f"waiting for keypoint_node to hold a complete frame stamped at or "
+                     f"after {since_ns} ns")
             if not supervisor.perception_has_frames_since(since_ns, config.frame_timeout_s):
-                problem = (f"keypoint_node reported no complete frame pair stamped at or after "
-                           f"{since_ns} ns within {config.frame_timeout_s} s")
+                problem = (f"keypoint_node held no complete colour/depth/camera_info frame "
+                           f"stamped at or after {since_ns} ns within {config.frame_timeout_s} s"
+                           f" (its newest: {supervisor.newest_pair_stamp_ns}): check that "
+                           f"every camera topic is published")
         except FrameNotServed as error:
             problem = str(error)
         for task in config.tasks:
