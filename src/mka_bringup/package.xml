@@ -13,6 +13,7 @@
   <exec_depend>mka_ur5_inspire</exec_depend>
   <exec_depend>mka_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
