@@ -17,7 +17,7 @@ from std_srvs.srv import SetBool, Trigger
 from mka_msgs_py.contract import HAND_ACTUATORS
 from mka_msgs_py.diagnostics import ERROR, OK
 from mka_msgs_py.poses import make_pose_stamped
-from mka_ur5_inspire.arm.grasp_sequence import CHECKPOINTS, Phase
+from mka_ur5_inspire.arm.grasp_sequence import CHECKPOINTS, Phase, SequenceError
 from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
 from mka_ur5_inspire.driver_node import DriverNode
 from arm_helpers import targets_near_home
@@ -38,6 +38,7 @@ class Recorder:
 
     def __init__(self, driver: DriverNode) -> None:
         self.reports: list[tuple[int, str]] = []
+        self.values: list[dict] = []
         self.planned: list = []
         self.executed = 0
         report, publish, execute = (driver.diagnostics.report, driver._planned.publish,
@@ -45,6 +46,7 @@ class Recorder:
 
         def on_report(level, message, values=None):
             self.reports.append((level, message))
+            self.values.append(dict(values or {}))
             report(level, message, values)
 
         def on_publish(msg):
@@ -209,7 +211,36 @@ def test_a_second_request_while_one_is_starting_is_refused():
         send(driver, now_stamp(driver))
         assert finish(driver) is Phase.DONE
         assert recorder.said("grasp running: new request refused")
+        assert {"request": "refused", "refusal": "busy"}.items() <= next(
+            v for v in recorder.values if v.get("request") == "refused").items()
         assert recorder.executed == 3, "only the first request moved"
+
+
+def test_a_pose_outside_the_limits_is_refused_as_a_limit():
+    """The cell's report counts a refusal by a safety limit apart from a lost arm: the
+    ``refusal`` key says which."""
+    with driver_node() as (driver, recorder):
+        assert enable(driver).success
+        far = np.eye(4)
+        far[:3, 3] = (3.0, 0.0, 0.5)
+        stamp = now_stamp(driver)
+        driver._on_part("pregrasp", make_pose_stamped(far, "base_link", stamp))
+        driver._on_part("wrist", make_pose_stamped(far, "base_link", stamp))
+        (refusal,) = [v for v in recorder.values if v.get("request") == "refused"]
+        assert refusal["refusal"] == "limit" and recorder.planned == []
+        assert recorder.executed == 0 and driver.armed, "a refused pose does not disarm"
+
+
+def test_a_stale_arm_state_is_refused_as_not_ready_and_disarms():
+    with driver_node() as (driver, recorder):
+        assert enable(driver).success
+
+        def stale():
+            raise SequenceError("joint states are stale")
+        driver.sequence.fresh_state = stale
+        send(driver, now_stamp(driver))
+        (refusal,) = [v for v in recorder.values if v.get("request") == "refused"]
+        assert refusal["refusal"] == "not_ready" and not driver.armed
 
 
 def test_a_stop_between_legs_wins_and_the_stop_flag_stays():

@@ -148,11 +148,17 @@ def test_driver_refusal_and_stop_fail_the_task():
     _through_planning(refused)
     refused.on_diagnostic("/driver_node", ERROR, "health: not ready", {"phase": "idle"})
     assert not refused.outcome.finished, "a standing error about no request decides nothing"
-    refused.on_diagnostic("/driver_node", ERROR, "grasp refused: unreachable",
-                          {"phase": "idle", "request": "refused", **THIS})
+    refused.on_diagnostic("/driver_node", ERROR, "grasp refused: arm not ready",
+                          {"phase": "idle", "request": "refused", "refusal": "not_ready", **THIS})
     assert refused.outcome.finished and not refused.outcome.success
     assert refused.outcome.summary == "driver refused the grasp"
     assert refused.outcome.result is RunResult.FAILED
+    limit = _monitor()
+    _through_planning(limit)
+    limit.on_diagnostic("/driver_node", ERROR, "grasp refused: unreachable",
+                        {"phase": "idle", "request": "refused", "refusal": "limit", **THIS})
+    assert limit.outcome.result is RunResult.REFUSED
+    assert limit.outcome.summary == "driver refused the grasp (a safety limit)"
     dropped = _monitor()
     _through_planning(dropped)
     dropped.on_diagnostic("/driver_node", ERROR, "grasp request ... dropped: stale",

@@ -17,8 +17,9 @@ earlier task, or one republished while idle, never decides this one.
 
 Each run ends with a :class:`RunResult`: completed, planned only, refused by a shipped
 limit (grasp_node's structured ``reason`` names a plausibility or degeneracy check of
-``config/grasp.yaml``), or failed (anything else: no keypoints, a dropped request, a
-driver refusal, a failed sequence, a timeout). Keypoints stamped before the run's
+``config/grasp.yaml``, or the driver's ``refusal`` key says a safety limit of
+``config/driver.yaml`` refused the pose), or failed (anything else: no keypoints, a
+dropped request, a driver that was not ready or busy, a failed sequence, a timeout). Keypoints stamped before the run's
 ``min_stamp_ns`` (the first stamp of the camera frame the run was meant for) fail it.
 """
 from __future__ import annotations
@@ -33,7 +34,7 @@ import numpy as np
 from mka_msgs_py.diagnostics import WARN
 from mka_msgs_py.tasks import parse_task
 from mka_grasp.errors import KeypointError
-from mka_ur5_inspire.arm.grasp_request import RequestState
+from mka_ur5_inspire.arm.grasp_request import Refusal, RequestState
 from mka_ur5_inspire.arm.grasp_sequence import Phase
 
 TERMINAL_PHASES = (Phase.DONE, Phase.STOPPED, Phase.FAILED)
@@ -51,7 +52,7 @@ class RunResult(str, enum.Enum):
     RUNNING = "running"
     COMPLETED = "completed"  # the grasp sequence ended holding the tool
     PLANNED = "planned"      # the driver planned and did not execute (disarmed, dry run)
-    REFUSED = "refused"      # a shipped keypoint limit refused it, with the reason
+    REFUSED = "refused"      # a shipped keypoint or safety limit refused it, with the reason
     FAILED = "failed"        # anything else: the chain did not do its job
 
     @property
@@ -210,7 +211,10 @@ class TaskMonitor:
             self._finish(RunResult.FAILED, "driver dropped the grasp request")
         elif request == RequestState.REFUSED.value:
             self.outcome.errors.append(f"driver: {message}")
-            self._finish(RunResult.FAILED, "driver refused the grasp")
+            if values.get("refusal") == Refusal.LIMIT.value:
+                self._finish(RunResult.REFUSED, "driver refused the grasp (a safety limit)")
+            else:
+                self._finish(RunResult.FAILED, "driver refused the grasp")
         elif request == RequestState.PLANNED.value:
             self._finish(RunResult.PLANNED, f"planned only ({values.get('reason', '?')}, not executing)")
         elif request is None and values.get("phase") in {p.value for p in Phase}:

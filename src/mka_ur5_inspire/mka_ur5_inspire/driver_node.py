@@ -41,7 +41,7 @@ from mka_msgs_py.poses import pose_to_matrix
 
 from .arm.backend import BackendError, backend_class
 from .arm.grasp_request import (GraspRequest, GraspRequestAssembler, RequestConfig,
-                                RequestDropped, RequestState, stamp_ns)
+                                Refusal, RequestDropped, RequestState, stamp_ns)
 from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig, SequenceError
 from .arm.ik import IkConfig, IkError, Ur5Ik
 from .arm.limits import ArmLimits, WorkspaceBox
@@ -335,12 +335,13 @@ class DriverNode(Node):
         """Plan a complete request, publish the plan, and run it when armed."""
         stamp = request.stamp_ns
 
-        def refused(level: int, message: str) -> None:
-            self._report_request(level, message, RequestState.REFUSED, stamp)
+        def refused(level: int, message: str, why: Refusal) -> None:
+            self._report_request(level, message, RequestState.REFUSED, stamp,
+                                 refusal=why.value)
 
         with self._lock:
             if self.sequence.busy:
-                refused(WARN, "grasp running: new request refused")
+                refused(WARN, "grasp running: new request refused", Refusal.BUSY)
                 return
             try:
                 state = self.sequence.fresh_state()
@@ -350,10 +351,11 @@ class DriverNode(Node):
                 if self.armed:
                     self._problem = f"arm not ready: {error}"
                     errors = ["disarmed", *self.halt()]
-                refused(ERROR, "; ".join([f"grasp refused: {error}", *errors]))
+                refused(ERROR, "; ".join([f"grasp refused: {error}", *errors]),
+                        Refusal.NOT_READY)
                 return
             except (IkError, TrajectoryRejected, ValueError) as error:
-                refused(ERROR, f"grasp refused: {error}")
+                refused(ERROR, f"grasp refused: {error}", Refusal.LIMIT)
                 return
             self._planned.publish(trajectory_to_msg(plan.combined(), self.config.base_frame))
             summary = {"duration_s": round(sum(s.duration for s in plan.segments), 3)}
@@ -363,12 +365,13 @@ class DriverNode(Node):
                                      RequestState.PLANNED, stamp, reason=reason, **summary)
                 return
             if self.hand_enabled and self.hand is None:
-                refused(ERROR, "grasp refused: hand enabled but not connected")
+                refused(ERROR, "grasp refused: hand enabled but not connected",
+                        Refusal.NOT_READY)
                 return
             try:
                 self.sequence.reserve()
             except SequenceError as error:
-                refused(WARN, f"grasp refused: {error}")
+                refused(WARN, f"grasp refused: {error}", Refusal.BUSY)
                 return
             self._active_stamp_ns = stamp
             self._report_request(OK, "planned, executing", RequestState.EXECUTING, stamp,
@@ -380,7 +383,8 @@ class DriverNode(Node):
                 self._worker.start()
             except RuntimeError as error:
                 self.sequence.release()
-                refused(ERROR, f"grasp refused: cannot start its thread: {error}")
+                refused(ERROR, f"grasp refused: cannot start its thread: {error}",
+                        Refusal.INTERNAL)
 
     def destroy_node(self) -> None:
         if self.context.ok():

@@ -41,6 +41,17 @@ class RequestState(str, enum.Enum):
     EXECUTING = "executing"  # the grasp sequence runs it; its progress is the ``phase`` key
 
 
+class Refusal(str, enum.Enum):
+    """Why the driver refused a complete request: the ``refusal`` key beside
+    ``request: refused``, so a supervisor tells a safety limit from a missing arm without
+    reading the message."""
+
+    LIMIT = "limit"          # IK, joint, workspace or trajectory limits refuse the pose
+    NOT_READY = "not_ready"  # the arm or the hand is not available (stale, not connected)
+    BUSY = "busy"            # a grasp is running
+    INTERNAL = "internal"    # the driver could not start the run
+
+
 @dataclass(frozen=True)
 class GraspRequest:
     """The parts of one plan; poses are 4x4 flange targets in the base frame.
