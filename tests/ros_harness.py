@@ -39,6 +39,7 @@ class RosHarness:
         self.executor = (SingleThreadedExecutor(context=self.context) if threads == 1 else
                          MultiThreadedExecutor(num_threads=threads, context=self.context))
         self._nodes: list[Node] = []
+        self._cleanups: list[Callable[[], None]] = []
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
@@ -55,8 +56,16 @@ class RosHarness:
         self.executor.add_node(node)
         return node
 
+    def add_cleanup(self, cleanup: Callable[[], None]) -> None:
+        """Call ``cleanup`` on close, after the executor stopped and before the nodes are
+        destroyed (e.g. a backend's ``close``, which destroys the action client it put on a
+        plain node: rclpy's ``destroy_node`` does not)."""
+        self._cleanups.append(cleanup)
+
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=2.0)
+        for cleanup in self._cleanups:
+            cleanup()
         for node in self._nodes:
             node.destroy_node()
         rclpy.shutdown(context=self.context)

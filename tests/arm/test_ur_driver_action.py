@@ -3,6 +3,7 @@ FollowJointTrajectory action: speed scaling, rejection, tolerances, cancel on st
 robot program state, each seen as a typed outcome by the backend and the grasp sequence."""
 from __future__ import annotations
 
+import gc
 import threading
 import time
 
@@ -48,6 +49,7 @@ class Cell:
                                              if "fake_arm_node" in s.name), 50)
         self.backend = RosUrDriverBackend(config, node=self.node)
         self.backend.connect()
+        harness.add_cleanup(self.backend.close)
 
     def wait_ready(self) -> None:
         assert wait_for(lambda: self.backend.ready() is None, 15.0), self.backend.ready()
@@ -280,6 +282,7 @@ def test_not_ready_without_a_server_or_with_the_program_stopped():
         node = harness.node("lonely_client")
         backend = RosUrDriverBackend(node=node)
         backend.connect()
+        harness.add_cleanup(backend.close)
         assert "no joint state" in backend.ready()
     with ros_harness() as harness:
         cell = Cell(harness, robot_program_running=False)
@@ -319,6 +322,37 @@ def test_driver_refuses_to_arm_without_the_robot_program_and_disarms_when_it_sto
         fake.set_parameters([Parameter("robot_program_running", value=True)])
         assert wait_for(lambda: driver.backend.ready() is None, 15.0)
         assert not driver.armed, "motion needs a fresh enable after the loss"
+
+
+def test_destroyed_nodes_leave_no_action_endpoints_in_the_graph():
+    """Regression: rclpy's ``Node.destroy_node`` leaves action servers and clients alive.
+    The fake arm's server (and the driver's client) kept their node and DDS participant in
+    the graph until garbage collection, so the next test's client saw a second, dead server
+    on the same name, and the dead one's teardown at a random later moment could leave the
+    graph's endpoint counts unequal (Fast DDS then calls the live server unavailable)."""
+    from mka_ur5_inspire.driver_node import DriverNode
+
+    action = "/teardown_check_controller/follow_joint_trajectory"  # no other test's name
+    base = f"{action}/_action/"
+    gc.disable()  # what the nodes leave behind must not depend on when a collection runs
+    try:
+        with ros_harness() as harness:
+            cell = Cell(harness, RosUrDriverConfig(action_name=action), action_name=action)
+            cell.wait_ready()
+            harness.add(DriverNode(context=harness.context, parameter_overrides=[
+                Parameter("hand.enabled", value=False),
+                Parameter("ros_ur_driver.action_name", value=action)]))
+            assert wait_for(lambda: "driver_node" in cell.node.get_node_names(), 10.0)
+        with ros_harness() as harness:
+            probe = harness.node("graph_probe")
+            assert wait_for(lambda: "graph_probe" in probe.get_node_names(), 10.0)
+            ours = {"fake_arm_node", "driver_node", "arm_client"}
+            leftovers = lambda: (probe.count_services(base + "send_goal"),  # noqa: E731
+                                 probe.count_clients(base + "send_goal"),
+                                 sorted(ours & set(probe.get_node_names())))
+            assert not wait_for(lambda: leftovers() != (0, 0, []), 3.0), leftovers()
+    finally:
+        gc.enable()
 
 
 @pytest.mark.parametrize("threads", [0, -1, 1.5])

@@ -393,6 +393,7 @@ class DriverNode(Node):
             self._worker.join(timeout=2.0)
         if self.hand is not None:
             self.hand.close()
+        self.backend.close()  # its ROS entities too: rclpy's destroy_node leaves action clients
         super().destroy_node()
 
 

@@ -264,6 +264,15 @@ class FakeArmNode(Node):
         self.diagnostics.report(level, f"goal {result}", {"goal": running.goal_id})
         running.done.set_result(result)
 
+    def destroy_node(self) -> None:
+        """Destroy the action server with the node. rclpy's ``Node.destroy_node`` does not
+        destroy action servers: left alive, the server (which answers no more goals) stays
+        listed in the ROS graph, with the node and its DDS participant, until garbage
+        collection, and a client of the next server on that name sees two."""
+        with self._lock:
+            self._server.destroy()
+        super().destroy_node()
+
     # --- control cycle -------------------------------------------------------------------
 
     def _tick(self) -> None:

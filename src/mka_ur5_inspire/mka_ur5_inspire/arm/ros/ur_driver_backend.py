@@ -279,3 +279,13 @@ class RosUrDriverBackend(ArmBackend):
             handle = self._goal_handle if self._active else None
         if handle is not None:
             handle.cancel_goal_async()
+
+    def close(self) -> None:
+        """Cancel the running goal and destroy the action client. rclpy's
+        ``Node.destroy_node`` does not destroy action clients: left alive, the client keeps
+        the node, its DDS participant and its endpoints in the ROS graph until garbage
+        collection."""
+        self.stop()
+        client, self._client = self._client, None
+        if client is not None:
+            client.destroy()
