@@ -92,3 +92,12 @@ def test_pca_axes_match_an_exact_eigendecomposition():
     torch.testing.assert_close(torch.abs(exact.T @ approx), torch.eye(3, dtype=torch.float64),
                                atol=1e-6, rtol=0)
     assert pca_feature_map(torch.randn(40, 6, 5), 3).shape == (3, 6, 5)
+
+
+def test_distinct_rows_counts_whole_rows_not_single_columns():
+    from mka_perception.model.candidates import distinct_rows
+    corners = np.array([[a, b, c] for a in (0.0, 1.0) for b in (0.0, 1.0) for c in (0.0, 1.0)])
+    assert distinct_rows(np.repeat(corners, 5, axis=0), 4) == 4     # 2 values per column, 8 rows
+    assert distinct_rows(np.repeat(corners[:3], 5, axis=0), 4) == 3
+    assert distinct_rows(corners + np.array([[1e-8, 0, 0]]), 9) == 8  # rounding to 1e-6
+    assert distinct_rows(np.linspace(0, 1, 30)[:, None] * np.ones((1, 3)), 4) == 4

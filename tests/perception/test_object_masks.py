@@ -103,3 +103,37 @@ def test_sam_checkpoint_errors(tmp_path):
         load_sam_predictor(SamMaskConfig(checkpoint=str(tmp_path / "bad.pth")))
     with pytest.raises(SamWeightsError, match="model_type"):
         load_sam_predictor(SamMaskConfig(model_type="vit_x"))
+
+
+def one_at_a_time_ransac(points, threshold, iterations, rng):
+    """The plane hypothesis RANSAC keeps, scored one hypothesis at a time (reference)."""
+    best_count, best = -1, None
+    for _ in range(iterations):
+        sample = points[rng.choice(len(points), 3, replace=False)]
+        normal = np.cross(sample[1] - sample[0], sample[2] - sample[0])
+        norm = np.linalg.norm(normal)
+        if norm < 1e-12:
+            continue
+        normal /= norm
+        count = int((np.abs(points @ normal - normal @ sample[0]) < threshold).sum())
+        if count > best_count:
+            best_count, best = count, (normal, -normal @ sample[0])
+    normal, offset = best
+    inliers = points[np.abs(points @ normal + offset) < threshold]
+    centroid = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][-1]
+    offset = -normal @ centroid
+    return (normal, offset) if offset > 0 else (-normal, -offset)
+
+
+@pytest.mark.parametrize("block", [1, 7, 8, 200])
+def test_batched_ransac_scoring_keeps_the_hypothesis_scored_one_at_a_time(block):
+    from mka_perception.masks.depth_masks import fit_plane_ransac
+    rng = np.random.default_rng(4)
+    table = np.column_stack([rng.uniform(-0.3, 0.3, (2, 1500)).T, 0.7 + rng.normal(0, 0.002, 1500)])
+    clutter = rng.uniform((-0.3, -0.3, 0.4), (0.3, 0.3, 0.7), (600, 3))
+    points = np.vstack([table, clutter, np.repeat(table[:1], 40, axis=0)])   # + duplicates
+    expected = one_at_a_time_ransac(points, 0.008, 60, np.random.default_rng(0))
+    normal, offset = fit_plane_ransac(points, 0.008, 60, np.random.default_rng(0), block=block)
+    np.testing.assert_array_equal(normal, expected[0])
+    assert offset == expected[1]

@@ -115,3 +115,22 @@ def test_masks_of_a_frame_already_seen_are_reused():
     changed[0, 0] += 0.001
     predictor.predict(SCENE.rgb, changed, SCENE.intrinsics, "press drill")
     assert counting.calls == 2
+
+
+def test_a_frame_seen_again_is_recognised_by_its_bytes_holes_and_intrinsics_included():
+    predictor = KeypointPredictor(PredictorConfig(), model=tiny_model(merge_radius_px=2.0))
+    counting = predictor.mask_source = CountingMasks(predictor.mask_source)
+    depth = SCENE.depth_m.copy()
+    depth[:3, :3] = np.nan                                    # holes equal themselves
+    rgb = SCENE.rgb.copy()
+    predictor.predict(rgb, depth, SCENE.intrinsics, "press drill")
+    predictor.predict(rgb, depth.copy(), SCENE.intrinsics, "hold drill")
+    assert counting.calls == 1
+    rgb[0, 0] ^= 1                                            # the caller reuses its buffer
+    predictor.predict(rgb, depth, SCENE.intrinsics, "press drill")
+    assert counting.calls == 2
+    k = SCENE.intrinsics.k.copy()
+    k[0, 2] += 0.5
+    moved = type(SCENE.intrinsics)(SCENE.intrinsics.width, SCENE.intrinsics.height, k)
+    predictor.predict(rgb, depth, moved, "press drill")
+    assert counting.calls == 3

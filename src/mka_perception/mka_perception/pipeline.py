@@ -11,7 +11,6 @@ subclass; keypoints without usable depth come back with ``valid`` False and a re
 """
 from __future__ import annotations
 
-import hashlib
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -129,15 +128,35 @@ def depth_image_to_metres(depth: np.ndarray) -> np.ndarray:
     raise ValueError(f"depth must be uint16 (mm) or float (m), got {depth.dtype}")
 
 
-def frame_digest(rgb: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> bytes:
-    """Content digest of one RGB-D frame (pixels, shapes, intrinsics): equal digests mean
-    the masks of the first request hold for the second."""
-    digest = hashlib.blake2b(digest_size=16)
-    for array in (rgb, depth_m):
-        digest.update(repr((array.shape, array.dtype.str)).encode())
-        digest.update(np.ascontiguousarray(array).data)
-    digest.update(repr(intrinsics).encode())
-    return digest.digest()
+def same_bytes(first: np.ndarray, second: np.ndarray) -> bool:
+    """Whether two arrays hold the same shape, dtype and bytes (NaN equals the same NaN)."""
+    if first.shape != second.shape or first.dtype != second.dtype:
+        return False
+    first, second = np.ascontiguousarray(first), np.ascontiguousarray(second)
+    return bool(np.array_equal(first.reshape(-1).view(np.uint8), second.reshape(-1).view(np.uint8)))
+
+
+def same_intrinsics(first: Intrinsics, second: Intrinsics) -> bool:
+    """Whether two intrinsics are equal field by field (the camera matrix and distortion
+    compared as values)."""
+    return first is second or (
+        (first.width, first.height, first.distortion_model)
+        == (second.width, second.height, second.distortion_model)
+        and np.array_equal(first.k, second.k) and np.array_equal(first.distortion, second.distortion))
+
+
+@dataclass(frozen=True)
+class _SeenFrame:
+    """The last frame whose masks were computed (own copies) and those masks."""
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    intrinsics: Intrinsics
+    masks: ObjectMasks
+
+    def matches(self, rgb: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> bool:
+        return (same_bytes(self.depth_m, depth_m) and same_bytes(self.rgb, rgb)
+                and same_intrinsics(self.intrinsics, intrinsics))
 
 
 def square_crop(mask: np.ndarray, margin: float) -> tuple[int, int, int, int]:
@@ -186,15 +205,15 @@ class KeypointPredictor:
         if c.mask_source == "sam":
             sam_config = sam or SamMaskConfig(num_regions=self.model.config.candidates.num_regions)
             self.mask_source = SamMaskSource(sam_config, depth_source, sam_predictor)
-        self._last_masks: tuple[bytes, ObjectMasks] | None = None
+        self._seen: _SeenFrame | None = None
 
     def _masks(self, rgb: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> ObjectMasks:
-        """The mask source's answer, reused for a frame identical to the previous one."""
-        key = frame_digest(rgb, depth_m, intrinsics)
-        if self._last_masks is not None and self._last_masks[0] == key:
-            return self._last_masks[1]
+        """The mask source's answer, reused for a frame byte-identical to the previous one
+        (``depth_m`` is this request's own array; ``rgb`` is copied, the caller owns it)."""
+        if self._seen is not None and self._seen.matches(rgb, depth_m, intrinsics):
+            return self._seen.masks
         masks = self.mask_source.masks(rgb, depth_m, intrinsics)
-        self._last_masks = (key, masks)
+        self._seen = _SeenFrame(rgb.copy(), depth_m, intrinsics, masks)
         return masks
 
     def _load_model(self) -> CMKA:

@@ -60,24 +60,40 @@ def pixel_rays(intrinsics: Intrinsics, height: int, width: int) -> tuple[np.ndar
 
 
 def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
-                     rng: np.random.Generator) -> tuple[np.ndarray, float]:
-    """Plane ``n . p + d = 0`` (unit ``n``, ``d > 0``: camera on the positive side)."""
+                     rng: np.random.Generator, block: int = 8) -> tuple[np.ndarray, float]:
+    """Plane ``n . p + d = 0`` (unit ``n``, ``d > 0``: camera on the positive side).
+
+    ``iterations`` hypotheses, each through 3 distinct points drawn in turn from ``rng``;
+    the first one with the most points closer than ``threshold`` wins and is refined by
+    least squares (SVD) on its inliers. The inlier counts are evaluated ``block``
+    hypotheses at a time as one ``(block, P)`` residual matrix, which stays in the CPU
+    cache (the counts are those of one hypothesis at a time).
+    """
     if len(points) < 3:
         raise NoObjectError(f"only {len(points)} valid depth points: cannot fit the support plane")
-    best_count, best = -1, None
-    for _ in range(iterations):
-        sample = points[rng.choice(len(points), 3, replace=False)]
-        normal = np.cross(sample[1] - sample[0], sample[2] - sample[0])
-        norm = np.linalg.norm(normal)
-        if norm < 1e-12:
-            continue
-        normal /= norm
-        count = int((np.abs(points @ normal - normal @ sample[0]) < threshold).sum())
-        if count > best_count:
-            best_count, best = count, (normal, -normal @ sample[0])
-    if best is None:
+    samples = points[np.array([rng.choice(len(points), 3, replace=False)
+                               for _ in range(iterations)])]          # (iterations, 3, 3)
+    normals = np.cross(samples[:, 1] - samples[:, 0], samples[:, 2] - samples[:, 0])
+    norms = np.array([np.linalg.norm(normal) for normal in normals])
+    usable = norms >= 1e-12
+    if not usable.any():
         raise NoObjectError("RANSAC found no support plane (degenerate depth)")
-    normal, offset = best
+    normals, samples = normals[usable] / norms[usable, None], samples[usable]
+    offsets = np.array([normal @ sample[0] for normal, sample in zip(normals, samples)])
+    columns = np.ascontiguousarray(points.T)                           # (3, P)
+    counts = np.empty(len(normals), dtype=np.int64)
+    residuals = np.empty((min(block, len(normals)), len(points)))
+    inside = np.empty(residuals.shape, dtype=bool)
+    for first in range(0, len(normals), block):
+        rows = slice(first, first + block)
+        residual, near = residuals[:len(normals[rows])], inside[:len(normals[rows])]
+        np.matmul(normals[rows], columns, out=residual)
+        residual -= offsets[rows, None]
+        np.abs(residual, out=residual)
+        np.less(residual, threshold, out=near)
+        counts[rows] = [np.count_nonzero(row) for row in near]   # 1-D counts are SIMD
+    best = int(np.argmax(counts))
+    normal, offset = normals[best], -offsets[best]
     inliers = points[np.abs(points @ normal + offset) < threshold]
     centroid = inliers.mean(axis=0)
     normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][-1]
@@ -106,9 +122,11 @@ class DepthMaskSource:
                            axis=-1)[coarse_usable]
         normal, offset = fit_plane_ransac(sampled, c.plane_threshold_m, c.ransac_iterations,
                                           np.random.default_rng(c.seed))
-        with np.errstate(invalid="ignore"):                   # > 0 on the camera side
-            height = depth_m * (normal[0] * ray_x[None, :] + normal[1] * ray_y[:, None]
-                                + normal[2]) + offset
+        height = normal[0] * ray_x[None, :] + normal[1] * ray_y[:, None]  # > 0 on the camera
+        height += normal[2]                                                # side, in place
+        with np.errstate(invalid="ignore"):
+            np.multiply(depth_m, height, out=height)
+        height += offset
         above = usable & (height >= c.min_height_m) & (height <= c.max_height_m)
         mask = above.astype(np.uint8)
         if c.open_kernel_px > 1:

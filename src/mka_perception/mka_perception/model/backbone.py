@@ -91,12 +91,14 @@ class DinoBackbone(nn.Module):
             if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
                 raise ValueError(f"expected an RGB uint8 image (H, W, 3), got {image.dtype} "
                                  f"{image.shape}")
-            tensor = torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)[None].float()
+            # channel-major (NCHW-contiguous) input: the resize runs ~1.3x faster than on
+            # the channels-last view of the HWC array, with the same values
+            tensor = torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1)))[None].float()
             size = (self.config.image_size, self.config.image_size)
             tensors.append(F.interpolate(tensor / 255.0, size=size, mode="bilinear",
                                          align_corners=False, antialias=True))
-        batch = torch.cat(tensors).to(self.mean.device)
-        return (batch - self.mean) / self.std
+        batch = (tensors[0] if len(tensors) == 1 else torch.cat(tensors)).to(self.mean.device)
+        return batch.sub_(self.mean).div_(self.std)   # in place: the batch is our own tensor
 
     def forward(self, pixel_values: torch.Tensor) -> list[torch.Tensor]:
         """``(B, 3, S, S)`` normalised images -> last layers (final LayerNorm applied, as DINOv2

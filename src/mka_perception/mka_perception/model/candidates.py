@@ -92,7 +92,11 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
     full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU), finished
     with a Rayleigh-Ritz step so the axes come out in decreasing variance.
     """
-    covariance = centred.T @ centred
+    if centred.device.type == "cpu":   # numpy runs X^T X as a symmetric rank-k update: half the work
+        rows = centred.detach().numpy()
+        covariance = torch.from_numpy(rows.T @ rows)
+    else:
+        covariance = centred.T @ centred
     channels = covariance.shape[0]
     width = min(channels, dims + oversample)
     basis = torch.linalg.qr(torch.cos(torch.arange(channels * width, dtype=covariance.dtype)
@@ -126,11 +130,21 @@ def _region_candidates(reduced_map: torch.Tensor, mask: np.ndarray,
         members = members[np.linspace(0, len(members) - 1, config.max_pixels_per_region).astype(int)]
     reduced = np.ascontiguousarray(sample_features(reduced_map, members, mask.shape).cpu().numpy(),
                                    dtype=np.float32)
-    distinct = len(np.unique(np.round(reduced, 6), axis=0))
-    clusters = min(config.clusters_per_region, distinct)
+    clusters = distinct_rows(reduced, config.clusters_per_region)
     centres = kmeans_centres(reduced, clusters, config)
     distances = ((reduced[None] - centres[:, None]) ** 2).sum(-1)                 # (J, P)
     return members[np.argmin(distances, axis=1)].astype(float), np.zeros(clusters, dtype=bool)
+
+
+def distinct_rows(rows: np.ndarray, at_most: int, decimals: int = 6) -> int:
+    """``min(at_most, number of distinct rows)`` of ``rows`` ``(P, D)`` rounded to
+    ``decimals``. A row set has at least as many distinct rows as any of its columns has
+    distinct values, so one column usually settles it without sorting whole rows."""
+    rounded = np.round(rows, decimals)
+    for column in rounded.T:
+        if len(np.unique(column)) >= at_most:
+            return at_most
+    return min(at_most, len(np.unique(rounded, axis=0)))
 
 
 def kmeans_centres(rows: np.ndarray, clusters: int, config: CandidateConfig) -> np.ndarray:
