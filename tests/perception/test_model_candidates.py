@@ -101,3 +101,29 @@ def test_distinct_rows_counts_whole_rows_not_single_columns():
     assert distinct_rows(np.repeat(corners[:3], 5, axis=0), 4) == 3
     assert distinct_rows(corners + np.array([[1e-8, 0, 0]]), 9) == 8  # rounding to 1e-6
     assert distinct_rows(np.linspace(0, 1, 30)[:, None] * np.ones((1, 3)), 4) == 4
+
+
+def test_pca_stops_once_converged_with_the_axes_of_the_full_iteration():
+    from mka_perception.model.candidates import top_principal_axes
+    generator = torch.Generator().manual_seed(1)
+    scales = torch.cat([torch.tensor([40.0, 20.0, 10.0]), torch.full((61,), 0.5)])
+    rows = torch.randn(500, 64, generator=generator, dtype=torch.float64) * scales
+    centred = rows - rows.mean(0)
+    calls = []
+    original = torch.linalg.qr
+
+    def counting_qr(*args, **kwargs):
+        calls.append(1)
+        return original(*args, **kwargs)
+
+    torch.linalg.qr, steps = counting_qr, {}
+    try:
+        for tolerance in (1e-13, 0.0):
+            calls.clear()
+            steps[tolerance] = (top_principal_axes(centred, 3, tolerance=tolerance), len(calls))
+    finally:
+        torch.linalg.qr = original
+    (early, early_qr), (full, full_qr) = steps[1e-13], steps[0.0]
+    assert full_qr == 31 and early_qr < 15               # 30 steps + the start basis
+    torch.testing.assert_close(torch.abs(early.T @ full), torch.eye(3, dtype=torch.float64),
+                               atol=1e-12, rtol=0)

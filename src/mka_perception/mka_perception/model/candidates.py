@@ -85,12 +85,15 @@ def sample_features(feature_map: torch.Tensor, pixels: np.ndarray,
 
 
 def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
-                       oversample: int = 5) -> torch.Tensor:
-    """``(C, dims)`` top principal axes of centred rows ``(P, C)``.
+                       oversample: int = 5, tolerance: float = 1e-13) -> torch.Tensor:
+    """``(C, dims)`` top principal axes of centred rows ``(P, C)``, in decreasing variance.
 
     Deterministic subspace iteration on the covariance (only ``dims`` axes are needed, a
-    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU), finished
-    with a Rayleigh-Ritz step so the axes come out in decreasing variance.
+    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU) with a
+    Rayleigh-Ritz step on every basis. It stops at the first basis whose top ``dims`` Ritz
+    pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max`` (converged to
+    rounding: more steps would not move the axes beyond ~1e-12), or after ``iterations``
+    steps. Each axis is defined up to its sign.
     """
     if centred.device.type == "cpu":   # numpy runs X^T X as a symmetric rank-k update: half the work
         rows = centred.detach().numpy()
@@ -99,19 +102,26 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
         covariance = centred.T @ centred
     channels = covariance.shape[0]
     width = min(channels, dims + oversample)
+    keep = min(dims, width)
     basis = torch.linalg.qr(torch.cos(torch.arange(channels * width, dtype=covariance.dtype)
                                       .reshape(channels, width) * 0.618).to(covariance))[0]
-    for _ in range(iterations):
-        basis = torch.linalg.qr(covariance @ basis)[0]
-    _, ritz = torch.linalg.eigh(basis.T @ covariance @ basis)
-    return (basis @ ritz)[:, -min(dims, width):].flip(-1)
+    for step in range(iterations + 1):
+        product = covariance @ basis                                   # C B
+        values, ritz = torch.linalg.eigh(basis.T @ product)            # ascending
+        axes = basis @ ritz[:, -keep:]
+        residual = torch.linalg.vector_norm(product @ ritz[:, -keep:] - axes * values[-keep:],
+                                            dim=0)
+        if step == iterations or bool((residual <= tolerance * values[-1].abs()).all()):
+            break
+        basis = torch.linalg.qr(product)[0]
+    return axes.flip(-1)
 
 
 def pca_feature_map(feature_map: torch.Tensor, dims: int) -> torch.Tensor:
     """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes."""
     h, w = feature_map.shape[1:]
-    rows = flatten_feature_map(feature_map.detach().double())
-    centred = rows - rows.mean(dim=0, keepdim=True)
+    rows = flatten_feature_map(feature_map.detach()).double()   # one float64 copy, centred in place
+    centred = rows.sub_(rows.mean(dim=0, keepdim=True))
     return (centred @ top_principal_axes(centred, dims)).reshape(h, w, -1).permute(2, 0, 1)
 
 
