@@ -65,12 +65,13 @@ def _evaluate_profiles(outputs: Sequence[Trajectory], times: Sequence[np.ndarray
     table = np.array([[p.t + p.j + p.a + p.v + p.p for p in output.profiles[0]]
                       for output in outputs]).transpose(1, 0, 2)      # (dof, legs, 38)
     dof = table.shape[0]
-    starts = np.zeros(table.shape[:2] + (8,))
+    # per (joint, leg, phase): start time, the leg's end, p, v, a and j of the phase
+    fields = np.zeros((6,) + table.shape[:2] + (8,))
+    starts = fields[0]
     np.cumsum(table[:, :, :7], axis=2, out=starts[:, :, 1:])
-    coefficients = np.zeros((4,) + starts.shape)                   # p, v, a, j per phase
-    coefficients[0], coefficients[1] = table[:, :, 30:38], table[:, :, 22:30]
-    coefficients[2] = table[:, :, 14:22]
-    coefficients[3, :, :, :7] = table[:, :, 7:14]                  # zero jerk after the end
+    fields[1] = starts[:, :, 7:]
+    fields[2], fields[3], fields[4] = table[:, :, 30:38], table[:, :, 22:30], table[:, :, 14:22]
+    fields[5, :, :, :7] = table[:, :, 7:14]                        # zero jerk after the end
     # samples per (joint, leg, phase): a leg's times are sorted, so the samples before each
     # phase start are one search of the 8 starts in that leg's times; a sample at or past
     # the end falls in phase 7 (the end state)
@@ -79,11 +80,10 @@ def _evaluate_profiles(outputs: Sequence[Trajectory], times: Sequence[np.ndarray
                        for leg, leg_times in enumerate(times)], axis=1)   # (dof, legs, 8)
     in_phase = np.diff(before, axis=2, append=np.broadcast_to(
         np.array(counts)[None, :, None], (dof, len(times), 1))).ravel()
-    # every coefficient repeated over its phase's samples, joint after joint: (dof, n) rows
+    # every field repeated over its phase's samples, joint after joint: (dof, n) rows each
     shape = (dof, sum(counts))
-    t0 = np.repeat(starts.ravel(), in_phase).reshape(shape)
-    p0, v0, a0, j0 = (np.repeat(field.ravel(), in_phase).reshape(shape) for field in coefficients)
-    ends = np.repeat(starts[:, :, 7], counts, axis=1)               # (dof, n) leg durations
+    t0, ends, p0, v0, a0, j0 = np.repeat(fields.reshape(6, -1), in_phase, axis=1).reshape(
+        (6,) + shape)
     dt = np.minimum(np.concatenate(times)[None, :], ends)
     dt -= t0
     # constant jerk over each phase, in place: a = a0 + j dt, v = v0 + dt (a0 + j dt / 2),
