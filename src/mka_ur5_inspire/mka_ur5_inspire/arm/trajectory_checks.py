@@ -93,14 +93,6 @@ def check_controller_rules(trajectory: SampledTrajectory, expected: Sequence[str
     return trajectory
 
 
-def _first_violation(values: np.ndarray, bound: np.ndarray) -> tuple[int, int] | None:
-    excess = np.abs(values) - bound
-    if np.all(excess <= 0.0):
-        return None
-    flat = int(np.argmax(excess > 0.0))
-    return divmod(flat, values.shape[1])
-
-
 def _as_stack(trajectory: SampledTrajectory | LegStack) -> LegStack:
     return trajectory if isinstance(trajectory, LegStack) else LegStack.of([trajectory])
 
@@ -112,40 +104,57 @@ def _where(stack: LegStack, sample: int | None, leg: int = 0) -> str:
     return f"t = {when:.3f} s" + (f" of leg {leg}" if stack.leg_count > 1 else "")
 
 
+def _first_row_major(bad: np.ndarray) -> tuple[int, int]:
+    """``(sample, joint)`` of the first True of a joint-major ``(dof, n)`` mask, in sample
+    order (then joint order), as a row-major ``(n, dof)`` scan finds it."""
+    sample, joint = divmod(int(np.argmax(np.ascontiguousarray(bad.T))), bad.shape[0])
+    return sample, joint
+
+
 def check_joint_limits(trajectory: SampledTrajectory | LegStack, limits: ArmLimits,
                        relative_tolerance: float = 1e-6) -> None:
     """Every sample (and every leg's start) inside the position limits and within the
     *scaled* velocity, acceleration and jerk limits. Jerk is the finite difference of the
-    accelerations, each leg starting from rest (zero acceleration at its t = 0)."""
+    accelerations, each leg starting from rest (zero acceleration at its t = 0).
+
+    The checks run on joint-major ``(dof, n)`` views (the planner's samples are stored that
+    way), each over all samples at once; a violation is reported at its first sample."""
     stack = _as_stack(trajectory)
     names, times = stack.joint_names, stack.times
-    for positions, samples in ((stack.start_positions, False), (stack.positions, True)):
-        outside = (positions < limits.lower - 1e-9) | (positions > limits.upper + 1e-9)
+    lower, upper = (limits.lower - 1e-9)[:, None], (limits.upper + 1e-9)[:, None]
+    for positions, samples in ((stack.start_positions.T, False), (stack.positions.T, True)):
+        outside = (positions < lower) | (positions > upper)
         if np.any(outside):
-            row, joint = divmod(int(np.argmax(outside)), positions.shape[1])
+            row, joint = _first_row_major(outside)
             where = _where(stack, row) if samples else _where(stack, None, row)
-            raise TrajectoryRejected("position", f"{names[joint]} = {positions[row, joint]:.4f} "
+            raise TrajectoryRejected("position", f"{names[joint]} = {positions[joint, row]:.4f} "
                                                  f"rad outside [{limits.lower[joint]:.4f}, "
                                                  f"{limits.upper[joint]:.4f}] at {where}")
-    scale = 1.0 + relative_tolerance
+    # |velocity|, |acceleration| and |jerk| in one buffer, compared with their bounds in one
+    # pass; jerk is the finite difference of the accelerations
+    velocities, accelerations = stack.velocities.T, stack.accelerations.T
     first = stack.first_samples()
-    previous_acceleration = np.empty_like(stack.accelerations)
-    previous_acceleration[1:] = stack.accelerations[:-1]
-    previous_acceleration[first] = 0.0
-    previous_time = np.empty_like(times)
-    previous_time[1:] = times[:-1]
-    previous_time[first] = 0.0
-    jerk = (stack.accelerations - previous_acceleration) / (times - previous_time)[:, None]
-    for rule, values, bound in (
-            ("velocity", stack.velocities, limits.scaled_velocity()),
-            ("acceleration", stack.accelerations, limits.scaled_acceleration()),
-            ("jerk", jerk, limits.scaled_jerk())):
-        violation = _first_violation(values, bound * scale + 1e-9)
-        if violation is not None:
-            sample, joint = violation
-            raise TrajectoryRejected(rule, f"{names[joint]} reaches {values[sample, joint]:.4f} "
-                                           f"at {_where(stack, sample)} (limit "
-                                           f"{bound[joint]:.4f})")
+    jerk = np.empty(accelerations.shape)
+    np.subtract(accelerations[:, 1:], accelerations[:, :-1], out=jerk[:, 1:])
+    jerk[:, first] = accelerations[:, first]                 # each leg starts from rest
+    intervals = np.empty_like(times)
+    np.subtract(times[1:], times[:-1], out=intervals[1:])
+    intervals[first] = times[first]
+    jerk /= intervals
+    magnitudes = np.empty((3,) + jerk.shape)
+    for row, values in enumerate((velocities, accelerations, jerk)):
+        np.abs(values, out=magnitudes[row])
+    bounds = np.stack((limits.scaled_velocity(), limits.scaled_acceleration(),
+                       limits.scaled_jerk()))
+    within = magnitudes <= (bounds * (1.0 + relative_tolerance) + 1e-9)[:, :, None]
+    if within.all():
+        return
+    rule = int(np.argmax(~within.reshape(3, -1).all(axis=1)))
+    sample, joint = _first_row_major(~within[rule])
+    values = (velocities, accelerations, jerk)[rule]
+    raise TrajectoryRejected(("velocity", "acceleration", "jerk")[rule],
+                             f"{names[joint]} reaches {values[joint, sample]:.4f} at "
+                             f"{_where(stack, sample)} (limit {bounds[rule, joint]:.4f})")
 
 
 def check_workspace(trajectory: SampledTrajectory | LegStack, model: Ur5Model,
