@@ -164,10 +164,11 @@ def unwrap_near(joints: np.ndarray, reference: np.ndarray, lower: np.ndarray,
         return nearest, np.ones(nearest.shape[:-1], dtype=bool)
     # ``nearest`` lies within pi of the reference, so every copy inside the limits lies on
     # the side of the limit it crossed, and the first copy past that limit is the nearest
-    # of them: below ``lower`` step up to it, above ``upper`` step down to it
-    up = TWO_PI * np.ceil((lower - nearest) / TWO_PI)
-    down = TWO_PI * np.ceil((nearest - upper) / TWO_PI)
-    chosen = np.where(nearest < lower, nearest + up, np.where(nearest > upper, nearest - down, nearest))
+    # of them: below ``lower`` step up to it, above ``upper`` step down to it (a joint
+    # inside its limits takes no step: both step counts are <= 0, clipped to 0)
+    up = np.maximum(np.ceil((lower - nearest) / TWO_PI), 0.0)
+    down = np.maximum(np.ceil((nearest - upper) / TWO_PI), 0.0)
+    chosen = nearest + TWO_PI * (up - down)
     return chosen, np.all((chosen >= lower) & (chosen <= upper), axis=-1)
 
 

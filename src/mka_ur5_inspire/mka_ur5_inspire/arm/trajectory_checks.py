@@ -168,9 +168,10 @@ def check_workspace(trajectory: SampledTrajectory | LegStack, model: Ur5Model,
     joints = np.hstack((stack.start_positions.T, stack.positions.T)).T
     columns = model.check_point_columns(joints)
     count = len(columns) // 3
-    low = np.tile(np.asarray(box.min_xyz, dtype=float), count)[:, None]
-    high = np.tile(np.asarray(box.max_xyz, dtype=float), count)[:, None]
-    if not np.any((columns < low) | (columns > high)):
+    coordinates = columns.reshape(count, 3, -1)                        # (point, xyz, sample)
+    low = np.asarray(box.min_xyz, dtype=float)[:, None]
+    high = np.asarray(box.max_xyz, dtype=float)[:, None]
+    if not np.any((coordinates < low) | (coordinates > high)):
         return
     points = columns.T.reshape(-1, count, 3)
     outside = box.outside(points)
