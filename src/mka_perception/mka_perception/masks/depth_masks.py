@@ -153,5 +153,6 @@ class DepthMaskSource:
         rows, cols = np.nonzero(mask)
         centroid = np.array([cols.mean(), rows.mean()])
         nearest = np.argmin((cols - centroid[0]) ** 2 + (rows - centroid[1]) ** 2)
-        return ObjectMasks(mask, split_along_principal_axis(mask, self.config.num_regions),
+        return ObjectMasks(mask, split_along_principal_axis(mask, self.config.num_regions,
+                                                            (rows, cols)),
                            (float(cols[nearest]), float(rows[nearest])), self.name)

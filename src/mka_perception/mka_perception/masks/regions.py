@@ -27,9 +27,12 @@ class MaskSource(Protocol):
         ...
 
 
-def split_along_principal_axis(mask: np.ndarray, parts: int) -> np.ndarray:
-    """``(parts, H, W)`` masks slicing ``mask`` into equal-area bands along its long axis."""
-    rows, cols = np.nonzero(mask)
+def split_along_principal_axis(mask: np.ndarray, parts: int,
+                               pixels: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """``(parts, H, W)`` masks slicing ``mask`` into equal-area bands along its long axis.
+
+    ``pixels``: ``np.nonzero(mask)`` when the caller has it already (saves a pass)."""
+    rows, cols = np.nonzero(mask) if pixels is None else pixels
     regions = np.zeros((parts, *mask.shape), dtype=bool)
     if rows.size == 0:
         return regions
