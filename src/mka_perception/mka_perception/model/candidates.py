@@ -12,6 +12,7 @@ always has ``N = S * J`` slots with a validity mask: nothing is padded with copi
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Iterator
@@ -159,8 +160,9 @@ def distinct_rows(rows: np.ndarray, at_most: int, decimals: int = 6) -> int:
 
 def kmeans_centres(rows: np.ndarray, clusters: int, config: CandidateConfig) -> np.ndarray:
     """``(clusters, D)`` K-means centres of float32 ``rows`` ``(P, D)`` (OpenCV, k-means++
-    seeding, best of ``kmeans_n_init`` attempts). OpenCV draws the seeding from its global
-    RNG; it is reset to ``config.seed`` first, so the result depends on the rows alone."""
+    seeding, best of ``kmeans_n_init`` attempts). OpenCV draws the seeding from the calling
+    thread's RNG; it is reset to ``config.seed`` first, so the result depends on the rows
+    alone."""
     cv2.setRNGSeed(config.seed)
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, config.kmeans_max_iterations,
                 config.kmeans_tolerance)
@@ -183,17 +185,22 @@ def single_threaded() -> Iterator[None]:
 
 
 def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
-                       config: CandidateConfig) -> Candidates:
+                       config: CandidateConfig, region_workers: int = 2) -> Candidates:
     """Candidates for one image from its ``(C, h, w)`` features and ``(S', H, W)`` masks.
 
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
-    not larger.
+    not larger. The regions are clustered on up to ``region_workers`` threads (OpenCV's
+    K-means releases the GIL, and its seeding RNG is per thread: the result is the same
+    for any number of workers).
     """
+    if region_workers < 1:
+        raise ValueError(f"region_workers must be >= 1, got {region_workers}")
     with single_threaded():
-        return _propose(feature_map, regions, config)
+        return _propose(feature_map, regions, config, region_workers)
 
 
-def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
+def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig,
+             region_workers: int) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
@@ -205,8 +212,16 @@ def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateCo
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
     reduced_map = pca_feature_map(feature_map, config.pca_dims)
-    for index, mask in enumerate(regions):
-        found, centroid = _region_candidates(reduced_map, mask, config)
+
+    def one_region(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return _region_candidates(reduced_map, mask, config)
+
+    if region_workers > 1 and len(regions) > 1:
+        with ThreadPoolExecutor(max_workers=min(region_workers, len(regions))) as pool:
+            per_mask = list(pool.map(one_region, regions))
+    else:
+        per_mask = [one_region(mask) for mask in regions]
+    for index, (found, centroid) in enumerate(per_mask):
         start = index * per_region
         pixels[start:start + len(found)] = found
         valid[start:start + len(found)] = True
