@@ -129,16 +129,15 @@ def test_pca_stops_once_converged_with_the_axes_of_the_full_iteration():
                                atol=1e-12, rtol=0)
 
 
-def test_regions_clustered_on_threads_give_the_candidates_of_one_thread():
-    generator = torch.Generator().manual_seed(3)
-    fmap = torch.randn(16, 12, 12, generator=generator)
-    regions = np.zeros((3, 96, 96), bool)
-    regions[0, 10:40, 10:50], regions[1, 40:80, 20:60], regions[2, 5:90, 70:90] = True, True, True
-    config = CandidateConfig(merge_radius_px=1.0)
-    one = propose_candidates(fmap, regions, config, region_workers=1)
-    for workers in (2, 3):
-        threaded = propose_candidates(fmap, regions, config, region_workers=workers)
-        np.testing.assert_array_equal(threaded.pixels, one.pixels)
-        np.testing.assert_array_equal(threaded.valid, one.valid)
-    with pytest.raises(ValueError, match="region_workers"):
-        propose_candidates(fmap, regions, config, region_workers=0)
+def test_single_threaded_holds_blas_and_torch_at_one_thread_and_restores_them():
+    from threadpoolctl import threadpool_info
+    from mka_perception.model.candidates import single_threaded
+    before_torch = torch.get_num_threads()
+    before = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()}
+    for _ in range(2):                                   # the library list is found once
+        with single_threaded():
+            assert torch.get_num_threads() == 1
+            assert all(lib["num_threads"] == 1 for lib in threadpool_info()
+                       if lib["user_api"] == "blas")
+        assert torch.get_num_threads() == before_torch
+        assert {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()} == before

@@ -12,16 +12,16 @@ always has ``N = S * J`` slots with a validity mask: nothing is padded with copi
 """
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Iterator
 
 import cv2
 import numpy as np
 import torch
 import torch.nn.functional as F
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 
 @dataclass
@@ -171,6 +171,13 @@ def kmeans_centres(rows: np.ndarray, clusters: int, config: CandidateConfig) -> 
     return centres
 
 
+@lru_cache(maxsize=1)
+def _thread_pools() -> ThreadpoolController:
+    """The BLAS/OpenMP libraries of this process, found once (a scan of the loaded shared
+    libraries costs ~0.8 ms; by the first request numpy, torch, OpenCV and SciPy are loaded)."""
+    return ThreadpoolController()
+
+
 @contextmanager
 def single_threaded() -> Iterator[None]:
     """Run small linear algebra on one thread: on a busy 2-core CPU, thread hand-offs cost
@@ -178,29 +185,24 @@ def single_threaded() -> Iterator[None]:
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        with threadpool_limits(limits=1):
+        with _thread_pools().limit(limits=1):
             yield
     finally:
         torch.set_num_threads(threads)
 
 
 def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
-                       config: CandidateConfig, region_workers: int = 2) -> Candidates:
+                       config: CandidateConfig) -> Candidates:
     """Candidates for one image from its ``(C, h, w)`` features and ``(S', H, W)`` masks.
 
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
-    not larger. The regions are clustered on up to ``region_workers`` threads (OpenCV's
-    K-means releases the GIL, and its seeding RNG is per thread: the result is the same
-    for any number of workers).
+    not larger.
     """
-    if region_workers < 1:
-        raise ValueError(f"region_workers must be >= 1, got {region_workers}")
     with single_threaded():
-        return _propose(feature_map, regions, config, region_workers)
+        return _propose(feature_map, regions, config)
 
 
-def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig,
-             region_workers: int) -> Candidates:
+def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
@@ -212,16 +214,8 @@ def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateCo
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
     reduced_map = pca_feature_map(feature_map, config.pca_dims)
-
-    def one_region(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return _region_candidates(reduced_map, mask, config)
-
-    if region_workers > 1 and len(regions) > 1:
-        with ThreadPoolExecutor(max_workers=min(region_workers, len(regions))) as pool:
-            per_mask = list(pool.map(one_region, regions))
-    else:
-        per_mask = [one_region(mask) for mask in regions]
-    for index, (found, centroid) in enumerate(per_mask):
+    for index, mask in enumerate(regions):
+        found, centroid = _region_candidates(reduced_map, mask, config)
         start = index * per_region
         pixels[start:start + len(found)] = found
         valid[start:start + len(found)] = True
