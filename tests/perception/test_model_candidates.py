@@ -141,15 +141,3 @@ def test_single_threaded_holds_blas_and_torch_at_one_thread_and_restores_them():
                        if lib["user_api"] == "blas")
         assert torch.get_num_threads() == before_torch
         assert {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()} == before
-
-
-def test_covariance_threads_change_nothing_but_speed():
-    from mka_perception.model.candidates import single_threaded, top_principal_axes
-    generator = torch.Generator().manual_seed(2)
-    centred = torch.randn(400, 96, generator=generator, dtype=torch.float64)
-    centred -= centred.mean(0)
-    with single_threaded() as threads:
-        assert threads >= 1
-        one = top_principal_axes(centred, 3)
-        two = top_principal_axes(centred, 3, covariance_threads=2)
-    torch.testing.assert_close(two, one, rtol=0, atol=0)

@@ -12,7 +12,7 @@ always has ``N = S * J`` slots with a validity mask: nothing is padded with copi
 """
 from __future__ import annotations
 
-from contextlib import contextmanager, nullcontext
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Iterator
@@ -86,8 +86,7 @@ def sample_features(feature_map: torch.Tensor, pixels: np.ndarray,
 
 
 def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
-                       oversample: int = 5, tolerance: float = 1e-13,
-                       covariance_threads: int = 0) -> torch.Tensor:
+                       oversample: int = 5, tolerance: float = 1e-13) -> torch.Tensor:
     """``(C, dims)`` top principal axes of centred rows ``(P, C)``, in decreasing variance.
 
     Deterministic subspace iteration on the covariance (only ``dims`` axes are needed, a
@@ -95,15 +94,11 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
     Rayleigh-Ritz step on every basis. It stops at the first basis whose top ``dims`` Ritz
     pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max`` (converged to
     rounding: more steps would not move the axes beyond ~1e-12), or after ``iterations``
-    steps. Each axis is defined up to its sign. ``covariance_threads`` > 0: BLAS threads
-    for the covariance product (large enough to pay for them, unlike the rest; the same
-    values on any number of threads), 0 = as the BLAS libraries are set.
+    steps. Each axis is defined up to its sign.
     """
     if centred.device.type == "cpu":   # numpy runs X^T X as a symmetric rank-k update: half the work
         rows = centred.detach().numpy()
-        with (_thread_pools().limit(limits=covariance_threads, user_api="blas")
-              if covariance_threads > 0 else nullcontext()):
-            covariance = torch.from_numpy(rows.T @ rows)
+        covariance = torch.from_numpy(rows.T @ rows)
     else:
         covariance = centred.T @ centred
     channels = covariance.shape[0]
@@ -123,15 +118,12 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
     return axes.flip(-1)
 
 
-def pca_feature_map(feature_map: torch.Tensor, dims: int, covariance_threads: int = 0
-                    ) -> torch.Tensor:
-    """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes
-    (``covariance_threads``: see :func:`top_principal_axes`)."""
+def pca_feature_map(feature_map: torch.Tensor, dims: int) -> torch.Tensor:
+    """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes."""
     h, w = feature_map.shape[1:]
     rows = flatten_feature_map(feature_map.detach()).double()   # one float64 copy, centred in place
     centred = rows.sub_(rows.mean(dim=0, keepdim=True))
-    axes = top_principal_axes(centred, dims, covariance_threads=covariance_threads)
-    return (centred @ axes).reshape(h, w, -1).permute(2, 0, 1)
+    return (centred @ top_principal_axes(centred, dims)).reshape(h, w, -1).permute(2, 0, 1)
 
 
 def _region_candidates(reduced_map: torch.Tensor, mask: np.ndarray,
@@ -187,15 +179,14 @@ def _thread_pools() -> ThreadpoolController:
 
 
 @contextmanager
-def single_threaded() -> Iterator[int]:
+def single_threaded() -> Iterator[None]:
     """Run small linear algebra on one thread: on a busy 2-core CPU, thread hand-offs cost
-    10-30x the work itself for 512x8 products and 4096x3 K-means. Yields the torch thread
-    count in effect before (for the one product large enough to use them)."""
+    10-30x the work itself for 512x8 products and 4096x3 K-means."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         with _thread_pools().limit(limits=1):
-            yield threads
+            yield
     finally:
         torch.set_num_threads(threads)
 
@@ -207,12 +198,11 @@ def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
     not larger.
     """
-    with single_threaded() as threads:
-        return _propose(feature_map, regions, config, threads)
+    with single_threaded():
+        return _propose(feature_map, regions, config)
 
 
-def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig,
-             covariance_threads: int) -> Candidates:
+def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
@@ -223,7 +213,7 @@ def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateCo
     valid = np.zeros(slots, dtype=bool)
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
-    reduced_map = pca_feature_map(feature_map, config.pca_dims, covariance_threads)
+    reduced_map = pca_feature_map(feature_map, config.pca_dims)
     for index, mask in enumerate(regions):
         found, centroid = _region_candidates(reduced_map, mask, config)
         start = index * per_region
