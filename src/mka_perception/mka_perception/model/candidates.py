@@ -14,13 +14,14 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Iterator
 
 import cv2
 import numpy as np
 import torch
 import torch.nn.functional as F
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 
 @dataclass
@@ -85,29 +86,43 @@ def sample_features(feature_map: torch.Tensor, pixels: np.ndarray,
 
 
 def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
-                       oversample: int = 5) -> torch.Tensor:
-    """``(C, dims)`` top principal axes of centred rows ``(P, C)``.
+                       oversample: int = 5, tolerance: float = 1e-13) -> torch.Tensor:
+    """``(C, dims)`` top principal axes of centred rows ``(P, C)``, in decreasing variance.
 
     Deterministic subspace iteration on the covariance (only ``dims`` axes are needed, a
-    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU), finished
-    with a Rayleigh-Ritz step so the axes come out in decreasing variance.
+    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU) with a
+    Rayleigh-Ritz step on every basis. It stops at the first basis whose top ``dims`` Ritz
+    pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max`` (converged to
+    rounding: more steps would not move the axes beyond ~1e-12), or after ``iterations``
+    steps. Each axis is defined up to its sign.
     """
-    covariance = centred.T @ centred
+    if centred.device.type == "cpu":   # numpy runs X^T X as a symmetric rank-k update: half the work
+        rows = centred.detach().numpy()
+        covariance = torch.from_numpy(rows.T @ rows)
+    else:
+        covariance = centred.T @ centred
     channels = covariance.shape[0]
     width = min(channels, dims + oversample)
+    keep = min(dims, width)
     basis = torch.linalg.qr(torch.cos(torch.arange(channels * width, dtype=covariance.dtype)
                                       .reshape(channels, width) * 0.618).to(covariance))[0]
-    for _ in range(iterations):
-        basis = torch.linalg.qr(covariance @ basis)[0]
-    _, ritz = torch.linalg.eigh(basis.T @ covariance @ basis)
-    return (basis @ ritz)[:, -min(dims, width):].flip(-1)
+    for step in range(iterations + 1):
+        product = covariance @ basis                                   # C B
+        values, ritz = torch.linalg.eigh(basis.T @ product)            # ascending
+        axes = basis @ ritz[:, -keep:]
+        residual = torch.linalg.vector_norm(product @ ritz[:, -keep:] - axes * values[-keep:],
+                                            dim=0)
+        if step == iterations or bool((residual <= tolerance * values[-1].abs()).all()):
+            break
+        basis = torch.linalg.qr(product)[0]
+    return axes.flip(-1)
 
 
 def pca_feature_map(feature_map: torch.Tensor, dims: int) -> torch.Tensor:
     """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes."""
     h, w = feature_map.shape[1:]
-    rows = flatten_feature_map(feature_map.detach().double())
-    centred = rows - rows.mean(dim=0, keepdim=True)
+    rows = flatten_feature_map(feature_map.detach()).double()   # one float64 copy, centred in place
+    centred = rows.sub_(rows.mean(dim=0, keepdim=True))
     return (centred @ top_principal_axes(centred, dims)).reshape(h, w, -1).permute(2, 0, 1)
 
 
@@ -126,23 +141,41 @@ def _region_candidates(reduced_map: torch.Tensor, mask: np.ndarray,
         members = members[np.linspace(0, len(members) - 1, config.max_pixels_per_region).astype(int)]
     reduced = np.ascontiguousarray(sample_features(reduced_map, members, mask.shape).cpu().numpy(),
                                    dtype=np.float32)
-    distinct = len(np.unique(np.round(reduced, 6), axis=0))
-    clusters = min(config.clusters_per_region, distinct)
+    clusters = distinct_rows(reduced, config.clusters_per_region)
     centres = kmeans_centres(reduced, clusters, config)
     distances = ((reduced[None] - centres[:, None]) ** 2).sum(-1)                 # (J, P)
     return members[np.argmin(distances, axis=1)].astype(float), np.zeros(clusters, dtype=bool)
 
 
+def distinct_rows(rows: np.ndarray, at_most: int, decimals: int = 6) -> int:
+    """``min(at_most, number of distinct rows)`` of ``rows`` ``(P, D)`` rounded to
+    ``decimals``. A row set has at least as many distinct rows as any of its columns has
+    distinct values, so one column usually settles it without sorting whole rows."""
+    rounded = np.round(rows, decimals)
+    for column in rounded.T:
+        if len(np.unique(column)) >= at_most:
+            return at_most
+    return min(at_most, len(np.unique(rounded, axis=0)))
+
+
 def kmeans_centres(rows: np.ndarray, clusters: int, config: CandidateConfig) -> np.ndarray:
     """``(clusters, D)`` K-means centres of float32 ``rows`` ``(P, D)`` (OpenCV, k-means++
-    seeding, best of ``kmeans_n_init`` attempts). OpenCV draws the seeding from its global
-    RNG; it is reset to ``config.seed`` first, so the result depends on the rows alone."""
+    seeding, best of ``kmeans_n_init`` attempts). OpenCV draws the seeding from the calling
+    thread's RNG; it is reset to ``config.seed`` first, so the result depends on the rows
+    alone."""
     cv2.setRNGSeed(config.seed)
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, config.kmeans_max_iterations,
                 config.kmeans_tolerance)
     _, _, centres = cv2.kmeans(rows, clusters, None, criteria, config.kmeans_n_init,
                                cv2.KMEANS_PP_CENTERS)
     return centres
+
+
+@lru_cache(maxsize=1)
+def _thread_pools() -> ThreadpoolController:
+    """The BLAS/OpenMP libraries of this process, found once (a scan of the loaded shared
+    libraries costs ~0.8 ms; by the first request numpy, torch, OpenCV and SciPy are loaded)."""
+    return ThreadpoolController()
 
 
 @contextmanager
@@ -152,7 +185,7 @@ def single_threaded() -> Iterator[None]:
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        with threadpool_limits(limits=1):
+        with _thread_pools().limit(limits=1):
             yield
     finally:
         torch.set_num_threads(threads)
