@@ -2,19 +2,19 @@
 # without --real only: the fake arm stands in for the UR driver and the hand is the
 # byte-level virtual Inspire hand, so nothing here talks to hardware.
 #
-# DEMO ONLY — keypoint_node uses the shipped reference checkpoint, trained on synthetic
-# FAH-format images with a small random-init backbone (no DINOv2 weights can be
-# downloaded here; docs/learning.md). It has never seen this MuJoCo scene, so its
-# keypoints are arbitrary points on the tool. KGT runs with the shipped limits of
-# config/grasp.yaml (anchored adjustment, plausibility limits); the report prints how far
-# the keypoints are from the calibrated contact triangle (the residual). Freshness limits
-# (grasp_node keypoint_timeout_s, driver_node request.max_age_s) are the shipped ones too.
+# DEMO ONLY — keypoint_node uses models/cmka_sim_cell.pt: CMKA trained on FAH-layout
+# images rendered from this MuJoCo cell, with a small random-init backbone (no DINOv2
+# weights can be downloaded here; docs/learning.md). Its keypoints land on the tool, but
+# not on the task's contacts. KGT runs with the shipped limits of config/grasp.yaml
+# (anchored adjustment, plausibility limits); the report prints how far the keypoints are
+# from the calibrated contact triangle (the residual). Freshness limits (grasp_node
+# keypoint_timeout_s, driver_node request.max_age_s) are the shipped ones too.
 fake_camera_node:
   ros__parameters:
     bag_path: tests/fixtures/recordings/demo
 keypoint_node:
   ros__parameters:
-    checkpoint: tests/fixtures/checkpoints/cmka_synthetic_reference.pt
+    checkpoint: models/cmka_sim_cell.pt
 driver_node:
   ros__parameters:
     backend: ros_ur_driver
