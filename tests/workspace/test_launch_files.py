@@ -72,9 +72,18 @@ def test_empty_overrides_change_nothing_and_given_ones_reach_keypoint_node():
     assert keypoint.overrides == {"checkpoint": "/ckpt.pt", "backbone_weights": "/w.pth"}
 
 
+def test_frame_index_reaches_fake_camera_node_as_an_integer():
+    args = CellLaunchArgs(config_dir=CONFIG, camera="bag", arm="fake", bag_path="/bags/demo",
+                          frame_index="2")
+    camera = plan_cell(args).nodes[0]
+    assert camera.executable == "fake_camera_node"
+    assert camera.overrides == {"bag_path": "/bags/demo", "frame_index": 2}
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"camera": "kinect"}, "camera"), ({"arm": "ur10"}, "arm"), ({"hand": "usb"}, "hand"),
     ({"ur_type": "ur3"}, "ur_type"), ({"camera": "bag"}, "bag_path"),
+    ({"frame_index": "two"}, "frame_index"), ({"frame_index": "-2"}, "frame_index"),
 ])
 def test_bad_arguments_are_refused_with_the_argument_named(kwargs, match):
     with pytest.raises(ValueError, match=match):

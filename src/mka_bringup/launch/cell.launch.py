@@ -11,6 +11,7 @@ Arguments (``ros2 launch mka_bringup cell.launch.py --show-args``):
   hand              serial | modbus | sim   (driver_node's hand.transport; empty = YAML)
   params_file       overlay YAML loaded after every node's own file (e.g. cell_demo.yaml)
   bag_path          recording for camera:=bag
+  frame_index       camera:=bag: -1 replays the whole recording, k serves frame k alone
   checkpoint        CMKA checkpoint for keypoint_node
   backbone_weights  local DINOv2 weights for keypoint_node
   robot_ip, ur_type for arm:=real
@@ -41,6 +42,7 @@ ARGUMENTS = (
     ("hand", "", ("",) + HANDS, "driver_node hand.transport (empty: as in the YAML)"),
     ("params_file", "", None, "overlay YAML loaded after each node's own file"),
     ("bag_path", "", None, "rosbag2 folder replayed with camera:=bag"),
+    ("frame_index", "", None, "camera:=bag: -1 whole recording, k >= 0 frame k alone (empty: YAML)"),
     ("checkpoint", "", None, "CMKA checkpoint for keypoint_node"),
     ("backbone_weights", "", None, "local DINOv2 weights for keypoint_node"),
     ("robot_ip", "192.168.1.102", None, "UR controller address (arm:=real)"),

@@ -8,7 +8,7 @@ translation into ``launch_ros`` actions.
 
 Parameter files load in this order, later files winning: the node's own YAML from
 ``config_dir``, then ``params_file`` (an overlay such as ``cell_demo.yaml``, if given),
-then the overrides from the command line (``bag_path``, ``checkpoint``,
+then the overrides from the command line (``bag_path``, ``frame_index``, ``checkpoint``,
 ``backbone_weights``, ``hand``) — an argument left empty changes nothing.
 """
 from __future__ import annotations
@@ -37,6 +37,8 @@ class CellLaunchArgs:
     params_file: overlay YAML loaded after each node's own file (a name in ``config_dir``
         or a path); empty = none.
     bag_path / checkpoint / backbone_weights: keypoint_node and fake_camera_node overrides.
+    frame_index: fake_camera_node's ``frame_index`` (an integer: -1 replays the whole
+        recording, k >= 0 serves recorded frame k alone); empty = as in the parameter files.
     robot_ip / ur_type: for ``arm:=real``.
     rviz: start RViz with ``rviz/cell.rviz``.
     """
@@ -47,6 +49,7 @@ class CellLaunchArgs:
     hand: str = ""
     params_file: str = ""
     bag_path: str = ""
+    frame_index: str = ""
     checkpoint: str = ""
     backbone_weights: str = ""
     robot_ip: str = "192.168.1.102"
@@ -59,6 +62,8 @@ class CellLaunchArgs:
                 raise ValueError(f"{name}:={getattr(self, name)!r} is not one of {allowed}")
         if self.hand and self.hand not in HANDS:
             raise ValueError(f"hand:={self.hand!r} is not one of {HANDS} (or empty)")
+        if self.frame_index and not _is_frame_index(self.frame_index):
+            raise ValueError(f"frame_index:={self.frame_index!r} is not an integer >= -1 (or empty)")
         if self.camera == "bag" and not self.bag_path and not self.params_file:
             raise ValueError("camera:=bag needs bag_path:=<rosbag2 folder> (or a params_file "
                              "that sets fake_camera_node.bag_path)")
@@ -99,6 +104,13 @@ def _non_empty(**values: str) -> dict[str, str]:
     return {key: value for key, value in values.items() if value}
 
 
+def _is_frame_index(text: str) -> bool:
+    try:
+        return int(text) >= -1
+    except ValueError:
+        return False
+
+
 def plan_cell(args: CellLaunchArgs, rviz_config: str = "") -> CellPlan:
     """The nodes and includes for ``args`` (see the module docstring for the load order)."""
     def files(own: str) -> tuple[str, ...]:
@@ -114,8 +126,11 @@ def plan_cell(args: CellLaunchArgs, rviz_config: str = "") -> CellPlan:
     ]
     includes = []
     if args.camera == "bag":
+        camera = _non_empty(bag_path=args.bag_path)
+        if args.frame_index:
+            camera["frame_index"] = int(args.frame_index)
         nodes.insert(0, NodeSpec("mka_perception", "fake_camera_node", files("fake_camera.yaml"),
-                                 _non_empty(bag_path=args.bag_path)))
+                                 camera))
     elif args.camera == "realsense":
         includes.append(IncludeSpec("realsense2_camera", "rs_launch.py",
                                     {"align_depth.enable": "true", "enable_sync": "true"}))
