@@ -12,7 +12,7 @@ from rclpy.parameter import Parameter
 
 from mka_msgs_py.diagnostics import ERROR, OK, WARN, RepeatFilter, status_level, status_values
 from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, declare_config, declare_typed,
-                                    validate_stamp)
+                                    stamp_to_ns, validate_stamp)
 from ros_harness import ros_harness, wait_for
 
 pytestmark = pytest.mark.ros
@@ -194,3 +194,9 @@ def test_future_stamps_have_negative_age():
         now = node.get_clock().now().nanoseconds
         stamp = Time(sec=now // 1_000_000_000 + 3600, nanosec=now % 1_000_000_000)
         assert age_s(node, stamp) == pytest.approx(-3600.0, abs=5.0)
+
+
+def test_stamp_to_ns_is_exact_where_seconds_as_a_float_are_not():
+    stamp = Time(sec=1_797_455_223, nanosec=780_760_973)
+    assert stamp_to_ns(stamp) == 1_797_455_223_780_760_973
+    assert stamp_to_ns(Time(sec=0, nanosec=1)) == 1

@@ -50,7 +50,7 @@ from mka_msgs_py.diagnostics import RepeatFilter, status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
 from mka_msgs_py.message_types import message_class
 from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
-                                    spin_until_shutdown, task_qos)
+                                    spin_until_shutdown, stamp_to_ns, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 from mka_ur5_inspire.arm.grasp_request import stamp_ns
 
@@ -165,10 +165,9 @@ class CellSupervisor(Node):
                 action(self.monitor)
 
     def _on_keypoints(self, msg: PoseArray) -> None:
-        stamp = msg.header.stamp
         self._with_monitor(lambda m: m.on_keypoints(pose_array_to_keypoints(msg),
                                                     msg.header.frame_id,
-                                                    int(stamp.sec) * 10**9 + int(stamp.nanosec)))
+                                                    stamp_to_ns(msg.header.stamp)))
 
     def _on_pose(self, kind: str, msg: PoseStamped) -> None:
         try:  # the driver's own stamp form, so the monitor matches its request_stamp_ns
@@ -192,7 +191,7 @@ class CellSupervisor(Node):
         self._with_monitor(lambda m: m.on_joint_state(msg.position))
 
     def _on_overlay(self, msg: Image) -> None:
-        stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+        stamp = stamp_to_ns(msg.header.stamp)
         with self._lock:  # keyed by the colour frame's stamp, shared with its keypoints
             self._overlays[stamp] = to_rgb(image_to_numpy(msg), msg.encoding)
 

@@ -47,6 +47,11 @@ def stamp_to_sec(stamp: Any) -> float:
     return float(stamp.sec) + float(stamp.nanosec) * 1e-9
 
 
+def stamp_to_ns(stamp: Any) -> int:
+    """``builtin_interfaces/Time`` -> integer nanoseconds (exact, unlike :func:`stamp_to_sec`)."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
 def validate_stamp(stamp: Any) -> None:
     """Raise ``ValueError`` unless ``stamp`` is a valid ROS time.
 

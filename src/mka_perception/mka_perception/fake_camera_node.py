@@ -27,7 +27,8 @@ from typing import Any
 from mka_msgs_py.contract import CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
 from mka_msgs_py.diagnostics import OK, WARN
 from mka_msgs_py.message_types import message_class
-from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config, run_node_main
+from mka_msgs_py.node_tools import (DiagnosticsReporter, camera_qos, declare_config, run_node_main,
+                                    stamp_to_ns)
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -67,10 +68,6 @@ class FakeCameraParams:
 
 LIVE_PARAMETERS = ("frame_index",)
 """Applied when set (every other parameter is read-only)."""
-
-
-def _stamp_ns(stamp: Any) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 class FakeCameraNode(Node):
@@ -158,7 +155,7 @@ class FakeCameraNode(Node):
                                     f"{recorded.topic}: {error}")
             return
         if hasattr(msg, "header"):
-            new_ns = due.restamp_ns(self._start_ros_ns, _stamp_ns(msg.header.stamp))
+            new_ns = due.restamp_ns(self._start_ros_ns, stamp_to_ns(msg.header.stamp))
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(new_ns, 1_000_000_000)
         publisher.publish(msg)
 

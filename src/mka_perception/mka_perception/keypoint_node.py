@@ -34,7 +34,7 @@ from mka_msgs_py.contract import (CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC, K
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.images import image_to_numpy, numpy_to_image, to_rgb
 from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, camera_qos, declare_config,
-                                    run_node_main, stamp_to_sec)
+                                    run_node_main, stamp_to_ns, stamp_to_sec)
 from mka_msgs_py.pairing import FramePair, StampPairer
 from mka_msgs_py.poses import keypoints_to_pose_array, transform_points
 from mka_msgs_py.tasks import Task
@@ -156,9 +156,8 @@ class KeypointNode(Node):
             add(stamp_to_sec(msg.header.stamp), msg)
             newest = self.pairer.latest()
             if newest is not None:
-                stamp = newest.color.msg.header.stamp
                 self.diagnostics.set_state("newest_pair_stamp_ns",
-                                           int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec))
+                                           stamp_to_ns(newest.color.msg.header.stamp))
             if self.pending is not None:
                 self._answer_pending(final=False)
         except Exception as error:  # a node never dies on a message
