@@ -37,25 +37,32 @@ def visible(points_camera: np.ndarray, pixels: np.ndarray, depth_m: np.ndarray,
     return out
 
 
+def camera_view(points_base: np.ndarray, calibration: CellCalibration, intrinsics: Intrinsics,
+                depth_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[bool]]:
+    """``(n, 3)`` base_link points as the cell camera sees them: optical-frame points (m),
+    pixels ``(n, 2)`` and :func:`visible` against the noise-free depth ``depth_m`` (m)."""
+    camera = transform_points(invert(calibration.base_from_camera), points_base)
+    pixels = project(camera, intrinsics)
+    return camera, pixels, visible(camera, pixels, depth_m)
+
+
 def frame_ground_truth(tools: Mapping[str, ToolSpec], tool_poses: Mapping[str, np.ndarray],
                        calibration: CellCalibration, intrinsics: Intrinsics,
                        depth_m: np.ndarray) -> dict:
     """JSON-ready GT of every task of every tool at ``tool_poses`` (4x4 in base_link);
     ``depth_m``: the frame's noise-free planar depth (m) for the visibility test."""
-    camera_from_base = invert(calibration.base_from_camera)
     out = {}
     for name, tool in tools.items():
         pose = tool_poses[name]
         tasks = {}
         for task_name, task in tool.tasks.items():
             base = transform_points(pose, task.contacts)
-            camera = transform_points(camera_from_base, base)
-            pixels = project(camera, intrinsics)
+            camera, pixels, seen = camera_view(base, calibration, intrinsics, depth_m)
             tasks[task_name] = {
                 "roles": list(KEYPOINT_ROLES),
                 "functional_part": part_geom_name(name, task.functional_part),
                 "grasp_part": part_geom_name(name, task.grasp_part),
                 "base": base.tolist(), "camera": camera.tolist(), "pixels": pixels.tolist(),
-                "visible": visible(camera, pixels, depth_m)}
+                "visible": seen}
         out[name] = {"pose_base": pose.tolist(), "tasks": tasks}
     return out

@@ -24,12 +24,12 @@ from typing import Sequence
 import numpy as np
 from mka_msgs_py.config import resolve_config
 from mka_msgs_py.contract import KEYPOINT_ROLES
-from mka_msgs_py.poses import invert, transform_points
+from mka_msgs_py.poses import transform_points
 
 from .camera import RgbdRenderer
 from .closed_loop import ClosedLoop, load_closed_loop_config
 from .evaluate import TASKS
-from .ground_truth import project, visible
+from .ground_truth import camera_view
 from .keypoint_source import OracleKeypoints
 from .tools import ToolSpecError
 
@@ -46,8 +46,8 @@ def seen_contacts(loop: ClosedLoop, renderers: dict[str, RgbdRenderer], task: st
         renderers[tool.name] = RgbdRenderer(physics.scene)
     renderer = renderers[tool.name]
     contacts_base = transform_points(physics.tool_pose(tool.name), spec.contacts)
-    camera = transform_points(invert(physics.scene.calibration.base_from_camera), contacts_base)
-    return visible(camera, project(camera, renderer.intrinsics), renderer.true_depth(physics.data))
+    return camera_view(contacts_base, physics.scene.calibration, renderer.intrinsics,
+                       renderer.true_depth(physics.data))[2]
 
 
 def summarise_visibility(seen: Sequence[Sequence[bool]]) -> dict:
