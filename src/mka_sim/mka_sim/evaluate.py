@@ -40,17 +40,26 @@ def format_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
+    """``--tasks``, ``--trials`` (default ``trials``), ``--seed`` and ``--config``: which
+    placements a command visits. Shared with ``mka-sim-visibility``, so both place the
+    tools alike for the same options."""
+    parser.add_argument("--tasks", nargs="+", default=list(TASKS), help="task sentences")
+    parser.add_argument("--trials", type=int, default=trials,
+                        help="randomised placements (trials) per task")
+    parser.add_argument("--seed", type=int, default=0, help="placement seed")
+    parser.add_argument("--config", default="sim.yaml",
+                        help="sim YAML whose mka_sim_eval section names the cell's files and "
+                             "the placement ranges")
+
+
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mka-sim-eval", description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", nargs="+", default=list(TASKS), help="task sentences")
-    parser.add_argument("--trials", type=int, default=5, help="randomised trials per task")
-    parser.add_argument("--seed", type=int, default=0, help="placement seed")
+    add_placement_arguments(parser, trials=5)
     parser.add_argument("--source", choices=("oracle", "checkpoint"), default="oracle",
                         help="keypoints: ground truth (oracle) or a CMKA checkpoint")
     parser.add_argument("--checkpoint", default="", help="CMKA checkpoint (source checkpoint)")
     parser.add_argument("--backbone-weights", default="", help="local DINOv2 weights file")
-    parser.add_argument("--config", default="sim.yaml",
-                        help="sim YAML whose mka_sim_eval section names the cell's files")
     parser.add_argument("--hold-s", type=float, default=None,
                         help="hold time for FGS, simulated seconds (default: the config's)")
     parser.add_argument("--output", default="",

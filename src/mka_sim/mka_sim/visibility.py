@@ -28,7 +28,7 @@ from mka_msgs_py.poses import transform_points
 
 from .camera import RgbdRenderer
 from .closed_loop import ClosedLoop, load_closed_loop_config
-from .evaluate import TASKS
+from .evaluate import add_placement_arguments
 from .ground_truth import camera_view
 from .keypoint_source import OracleKeypoints
 from .tools import ToolSpecError
@@ -72,11 +72,7 @@ def format_table(summary: dict) -> str:
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mka-sim-visibility", description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", nargs="+", default=list(TASKS), help="task sentences")
-    parser.add_argument("--trials", type=int, default=20, help="placements per task")
-    parser.add_argument("--seed", type=int, default=0, help="placement seed (as mka-sim-eval)")
-    parser.add_argument("--config", default="sim.yaml",
-                        help="sim YAML whose mka_sim_eval section sets placement and settling")
+    add_placement_arguments(parser, trials=20)
     parser.add_argument("--calibration", default="",
                         help="cell calibration YAML whose camera_extrinsic places the camera "
                              "(default: the scene's, config/cell_calibration.yaml)")
