@@ -2,14 +2,20 @@
 # hand-keypoint triangles, contact offsets per grasp type). Lengths in metres, quaternions (x, y, z, w).
 #
 # camera_extrinsic: pose of the colour optical frame (REP-103 optical: z forward,
-#   x right, y down) in the robot base frame. Replace the default with your hand-eye
+#   x right, y down) in the robot base frame. A real cell replaces it with its hand-eye
 #   calibration result (e.g. from easy_handeye2 or OpenCV calibrateHandEye). The default
-#   is a camera 0.8 m above a point 0.5 m in front of the base, looking straight down.
+#   is the simulated cell's mount: an oblique camera at (0.85, -0.70, 0.45) m in front of
+#   and beside the table, aimed at (0.50, 0.00, 0.05) m (27 deg below horizontal, image x
+#   parallel to the table). It was chosen with `mka-sim-visibility --trials 20 --seed 7777`
+#   (placement seed 7777, used for this choice only) among four oblique mounts as the one
+#   that sees the functional contact of Press Drill / Click Flashlight / Press Spraybottle
+#   most often (75 / 80 / 85 % of placements; all three contacts 25 / 30 / 25 %); the
+#   earlier top-down mount (0.8 m above (0.5, 0, 0)) saw it in 0 / 35 / 0 % (docs/sim.md).
 camera_extrinsic:
   parent_frame: base_link
   child_frame: camera_color_optical_frame
-  xyz: [0.5, 0.0, 0.8]
-  quaternion_xyzw: [0.7071067811865476, -0.7071067811865476, 0.0, 0.0]
+  xyz: [0.85, -0.7, 0.45]
+  quaternion_xyzw: [-0.8301488979759298, -0.195971571368857, 0.119923090834347, 0.5080023648461759]
 
 # hand_mount: pose of the Inspire hand's base frame in the UR flange frame (tool0),
 # i.e. the adapter plate. Identity means the hand base sits on the flange face.
