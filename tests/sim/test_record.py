@@ -43,7 +43,12 @@ def test_recording_reads_back_with_ground_truth(tmp_path):
     assert frames[0].depth_m[v, u] == pytest.approx(body_top[2], abs=0.01), "drill body top seen where its pose puts it"
     task = drill["tasks"]["hold_drill"]
     assert len(task["visible"]) == 3 and all(isinstance(v, bool) for v in task["visible"])
-    assert task["visible"][0] is False, "the index contact on the handle's side is under the drill body"
+    # from the oblique cell camera the handle's grasp side faces away in this placement
+    # (index and little contacts hidden) while the wrist contact on its near side is seen
+    assert task["visible"] == [False, False, True]
+    for (u, v), point, seen in zip(np.rint(task["pixels"]).astype(int), task["camera"], task["visible"]):
+        recorded = frames[0].depth_m[v, u]
+        assert (abs(recorded - point[2]) < 0.012) == seen, "visible = the depth at its pixel is the point's"
     projected = (frames[0].intrinsics.k @ np.array(task["camera"]).T).T
     np.testing.assert_allclose(task["pixels"], projected[:, :2] / projected[:, 2:], atol=1e-6)
     np.testing.assert_allclose(np.array(task["camera"]),
@@ -65,7 +70,11 @@ def test_demo_fixture_is_small_and_complete():
     assert sum(p.stat().st_size for p in DEMO.iterdir()) <= 5 * 1024 * 1024
     frames = list(read_rgbd_frames(DEMO))
     assert len(frames) == 3 and frames[0].rgb.shape == (480, 640, 3)
-    assert np.isfinite(frames[0].depth_m).mean() > 0.9
+    # the oblique camera sees the table in the lower half of the image and, above the
+    # table's far edge, nothing within the depth range (invalid depth there)
+    lower_half = frames[0].depth_m[frames[0].depth_m.shape[0] // 2:]
+    assert np.isfinite(lower_half).mean() > 0.99
+    assert np.isfinite(frames[0].depth_m).mean() > 0.6
 
 
 def test_cli_rejects_an_unknown_tool(tmp_path):

@@ -35,14 +35,26 @@ def test_a_camera_looking_away_from_the_table_sees_no_contact(tmp_path, capsys):
     assert document["seen"]["Hold Bottle"] == [[False, False, False]] * 2
 
 
-def test_the_shipped_camera_sees_contacts_on_an_upright_tool(tmp_path):
-    """The bottle stands upright under the top-down camera: its contacts on the
-    near side of the body are seen in some placements (the tool is found at all)."""
+def test_the_shipped_oblique_camera_sees_the_functional_contacts_of_the_paper_tasks(tmp_path):
+    """The shipped mount (chosen on seed 7777) sees the trigger / switch pad in most placements
+    of another seed; the earlier top-down mount 0.8 m above (0.5, 0, 0) never saw the drill's
+    trigger, which lies under the drill body."""
+    tasks = ["Press Drill", "Click Flashlight", "Press Spraybottle"]
     output = tmp_path / "visibility.json"
-    assert main(["--tasks", "Hold Bottle", "--trials", "4", "--seed", "5",
-                 "--output", str(output)]) == 0
-    seen = json.loads(output.read_text())["seen"]["Hold Bottle"]
-    assert any(any(trial) for trial in seen)
+    assert main(["--tasks", *tasks, "--trials", "10", "--seed", "5", "--output", str(output)]) == 0
+    summary = json.loads(output.read_text())["summary"]
+    for task in tasks:
+        assert summary[task]["seen_percent"]["functional_finger"] >= 50.0, task
+    calibration = yaml.safe_load(resolve_config("cell_calibration.yaml").read_text())
+    calibration["camera_extrinsic"]["xyz"] = [0.5, 0.0, 0.8]
+    calibration["camera_extrinsic"]["quaternion_xyzw"] = [0.7071067811865476, -0.7071067811865476,
+                                                          0.0, 0.0]
+    top_down = tmp_path / "top_down_camera.yaml"
+    top_down.write_text(yaml.safe_dump(calibration))
+    assert main(["--tasks", "Press Drill", "--trials", "10", "--seed", "5", "--calibration",
+                 str(top_down), "--output", str(output)]) == 0
+    assert json.loads(output.read_text())["summary"]["Press Drill"]["seen_percent"][
+        "functional_finger"] == 0.0
 
 
 @pytest.mark.parametrize("argv", [["--trials", "0"], ["--tasks", "Juggle Drill", "--trials", "1"],
