@@ -24,6 +24,7 @@ setup(
             "mka-eval = mka_perception.evaluate:main",
             "mka-synth-fah = mka_perception.synth_fah:main",
             "mka-train-supervised = mka_perception.learning.supervised:main",
+            "mka-ship-checkpoint = mka_perception.learning.provenance:main",
         ],
     },
 )

@@ -12,6 +12,8 @@ Modules:
 - :mod:`.losses` — CMKA training losses: ``L = L_cls + L_cos`` (paper Eq. 6-7).
 - :mod:`.prompt_regions` — Object regions of an RGB image from its prompt point (FAH has no
   depth; SAM weights are optional).
+- :mod:`.provenance` — Shipping a trained checkpoint with its provenance: where its data,
+  training and figures came from (``mka-ship-checkpoint``).
 - :mod:`.supervised` — Upper bound of what the features allow: the selector trained on
   ground-truth keypoints.
 - :mod:`.trainer` — Weakly supervised CMKA training: ``L = L_cls + L_cos`` on FAH-layout
