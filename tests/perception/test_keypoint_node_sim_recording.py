@@ -5,9 +5,9 @@ depth) give the same Press Drill keypoints, each lies on the drill's surface, an
 colour order reaches the model (the same bytes declared in the other order move them).
 
 Where the functional keypoint lands is not asserted to be the trigger: it is not. From the
-cell camera the drill's contacts lie under its body; on these three frames the functional
-keypoint lies on ``drill/body``, 93-124 mm from the trigger contact (docs/learning.md,
-"Closed loop with this checkpoint").
+oblique cell camera the trigger contact is seen in frame 1 (behind the handle in frames 0
+and 2, asserted below), yet on all three frames the functional keypoint lies on
+``drill/body``, 95, 106 and 109 mm from the trigger contact (docs/learning.md, "Shipped").
 """
 from __future__ import annotations
 
@@ -96,3 +96,11 @@ def test_colour_order_reaches_the_model(frames):
             right = press_drill(node, frame_messages(node, frame, "bgr8", "16UC1"))
             swapped = press_drill(node, frame_messages(node, frame, "bgr8", "16UC1", declared="rgb8"))
             assert np.abs(right - swapped).max() > 0.01
+
+
+def test_the_recording_shows_the_trigger_contact_in_one_frame():
+    """The view does not hide the trigger everywhere: frame 1 sees Press Drill's functional
+    contact (the camera's depth test of ground_truth.json), frames 0 and 2 do not."""
+    truth = json.loads((RECORDING / "ground_truth.json").read_text())
+    seen = [frame["tools"]["drill"]["tasks"]["press_drill"]["visible"][0] for frame in truth["frames"]]
+    assert seen == [False, True, False]
