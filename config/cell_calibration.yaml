@@ -7,9 +7,9 @@
 #   is the simulated cell's mount: an oblique camera at (0.85, -0.70, 0.45) m in front of
 #   and beside the table, aimed at (0.50, 0.00, 0.05) m (27 deg below horizontal, image x
 #   parallel to the table). It was chosen with `mka-sim-visibility --trials 20 --seed 7777`
-#   (placement seed 7777, used for this choice only) among four oblique mounts as the one
+#   (placement seed 7777, used for this choice only) among five oblique mounts as the one
 #   that sees the functional contact of Press Drill / Click Flashlight / Press Spraybottle
-#   most often (75 / 80 / 85 % of placements; all three contacts 25 / 30 / 25 %); the
+#   most often on average (75 / 80 / 85 %; all three contacts 25 / 30 / 25 %); the
 #   earlier top-down mount (0.8 m above (0.5, 0, 0)) saw it in 0 / 35 / 0 % (docs/sim.md).
 camera_extrinsic:
   parent_frame: base_link
