@@ -112,9 +112,14 @@ def test_depth_matches_the_camera_geometry():
     rgb, depth = renderer.render(physics.data)
     renderer.close()
     assert rgb.shape == (120, 160, 3) and depth.dtype == np.uint16
-    top_of_body = np.array([[0.015, 0.0, 0.254]])  # tool frame; the drill stands (z up)
+    # the point of the drill body's surface (cylinder along the tool's x, radius 32 mm, axis
+    # at z 0.222 m; the drill stands z up) that faces the camera, wherever the camera is
+    tool_from_camera = invert(physics.tool_pose("drill")) @ scene.calibration.base_from_camera
+    towards = tool_from_camera[:3, 3] - [0.015, 0.0, 0.222]
+    towards[0] = 0.0
+    facing = np.array([[0.015, 0.0, 0.222]]) + 0.032 * towards / np.linalg.norm(towards)
     camera = transform_points(invert(scene.calibration.base_from_camera),
-                              transform_points(physics.tool_pose("drill"), top_of_body))
+                              transform_points(physics.tool_pose("drill"), facing))
     u, v = np.rint(project(camera, renderer.intrinsics)[0]).astype(int)
     assert depth[v, u] == pytest.approx(camera[0, 2] * 1000.0, abs=4.0)
 
