@@ -5,6 +5,7 @@ z in millimetres as ``uint16`` (16UC1), 0 where invalid (outside the range, or a
 """
 from __future__ import annotations
 
+import importlib.util
 import os
 
 import mujoco
@@ -14,6 +15,29 @@ from mka_msgs_py.camera_info import Intrinsics
 from .scene import CameraConfig, SimScene
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def load_triton_before_egl() -> bool:
+    """Import ``triton`` now if it is installed; True if it was.
+
+    Headless EGL is Mesa's llvmpipe, which loads its LLVM into the process. The torch
+    wheel's ``triton`` bundles another LLVM, and loading it *after* an EGL context exists
+    segfaults the process (torch imports triton lazily, e.g. through torchvision ->
+    ``torch._dynamo``). Loaded first, both coexist. Called by :func:`offscreen_renderer`,
+    so a process that renders and later loads a CMKA model (a test session, a notebook)
+    does not crash. Costs ~0.3 s once per process.
+    """
+    if importlib.util.find_spec("triton") is None:
+        return False
+    import triton  # noqa: F401  (imported for its side effect: its LLVM loaded first)
+    return True
+
+
+def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A MuJoCo offscreen renderer (``height`` x ``width`` px); every renderer of the
+    package is made here, after :func:`load_triton_before_egl`."""
+    load_triton_before_egl()
+    return mujoco.Renderer(model, height, width)
 
 
 def camera_intrinsics(camera: CameraConfig) -> Intrinsics:
@@ -46,7 +70,7 @@ class RgbdRenderer:
         self.scene = scene
         self.camera = scene.config.camera
         self.intrinsics = camera_intrinsics(self.camera)
-        self._renderer = mujoco.Renderer(scene.model, self.camera.height, self.camera.width)
+        self._renderer = offscreen_renderer(scene.model, self.camera.height, self.camera.width)
 
     def render(self, data: mujoco.MjData, rng: np.random.Generator | None = None
                ) -> tuple[np.ndarray, np.ndarray]:

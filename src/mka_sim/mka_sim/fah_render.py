@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .camera import RgbdRenderer  # noqa: F401  (sets MUJOCO_GL before any renderer exists)
+from .camera import offscreen_renderer
 from .held_pose import HeldPose, held_pose, place_tool_in_hand, set_joint_angles
 from .physics import CellPhysics
 from .scene import CAMERA_NAME, SceneConfig, build_scene
@@ -189,11 +189,11 @@ class FahRenderer:
         self._rgba = model.geom_rgba.copy()
         self._light = (model.light_pos.copy(), model.light_dir.copy(), model.light_diffuse.copy())
         camera = self.scene.config.camera
-        self._cell = mujoco.Renderer(model, camera.height, camera.width)
+        self._cell = offscreen_renderer(model, camera.height, camera.width)
         size = config.image_size
         if size > model.vis.global_.offwidth or size > model.vis.global_.offheight:
             model.vis.global_.offwidth = model.vis.global_.offheight = max(size, camera.width)
-        self._free = mujoco.Renderer(model, size, size)
+        self._free = offscreen_renderer(model, size, size)
         self._held: dict[str, HeldPose] = {}
 
     def close(self) -> None:
