@@ -6,12 +6,13 @@ import itertools
 
 import pytest
 
+from mka_msgs_py.stamps import NS_PER_S
 from mka_ur5_inspire.arm.grasp_request import (GraspRequestAssembler, RequestConfig,
-                                               RequestDropped, stamp_ns)
+                                               RequestDropped)
 
 PARTS = {"pregrasp": "P", "wrist": "W", "close": (0,) * 6, "preshape": (500,) * 6}
 NOW = 1000.0
-STAMP = stamp_ns(1000, 0)
+STAMP = 1000 * NS_PER_S
 
 
 def assembler(need_gestures: bool = True, **config) -> GraspRequestAssembler:
@@ -102,7 +103,7 @@ def test_stale_and_future_stamps_are_refused(now, match):
 def test_stamps_from_1970_are_stale():
     requests = assembler()
     with pytest.raises(RequestDropped, match="old"):
-        requests.add("wrist", stamp_ns(0, 0), "W", NOW)
+        requests.add("wrist", 0, "W", NOW)
 
 
 def test_without_hand_only_poses_are_needed_and_gestures_ignored():
@@ -135,5 +136,3 @@ def test_bad_arguments():
         RequestConfig(max_pending=0)
     with pytest.raises(ValueError, match="unknown grasp request part 'lift'"):
         assembler().add("lift", STAMP, None, NOW)
-    with pytest.raises(ValueError, match="nanosec"):
-        stamp_ns(1, 1_000_000_000)

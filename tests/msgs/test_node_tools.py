@@ -11,8 +11,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 
 from mka_msgs_py.diagnostics import ERROR, OK, WARN, RepeatFilter, status_level, status_values
-from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, declare_config, declare_typed,
-                                    stamp_to_ns, validate_stamp)
+from mka_msgs_py.node_tools import DiagnosticsReporter, age_s, declare_config, declare_typed
+from mka_msgs_py.stamps import stamp_to_ns, validate_stamp
 from ros_harness import ros_harness, wait_for
 
 pytestmark = pytest.mark.ros
@@ -200,3 +200,5 @@ def test_stamp_to_ns_is_exact_where_seconds_as_a_float_are_not():
     stamp = Time(sec=1_797_455_223, nanosec=780_760_973)
     assert stamp_to_ns(stamp) == 1_797_455_223_780_760_973
     assert stamp_to_ns(Time(sec=0, nanosec=1)) == 1
+    with pytest.raises(ValueError, match="nanosec"):  # would name the instant 2.0 s
+        stamp_to_ns(Time(sec=1, nanosec=1_000_000_000))

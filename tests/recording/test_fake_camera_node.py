@@ -10,7 +10,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from mka_msgs_py.contract import CAMERA_FRAME, CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
 from mka_msgs_py.diagnostics import WARN, status_level, status_values
 from mka_msgs_py.images import image_to_numpy
-from mka_msgs_py.node_tools import camera_qos, stamp_to_sec
+from mka_msgs_py.node_tools import camera_qos
+from mka_msgs_py.stamps import stamp_to_ns, stamp_to_sec
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo, Image
@@ -49,10 +50,6 @@ def test_replays_with_encodings_frames_restamp_and_remap(tiny_mcap):
     assert set(color_stamps[1:-1]) <= depth_stamps, "colour and depth of a frame share a stamp"
 
 
-def _stamp_ns(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-
-
 def test_serves_one_frame_refuses_a_bad_one_and_switches_at_run_time(tiny_mcap):
     """frame_index:=2 serves frame 2 alone (red channel = frame index); setting a frame the
     recording lacks is refused with the reason while frame 2 keeps coming; setting 1 serves
@@ -62,7 +59,7 @@ def test_serves_one_frame_refuses_a_bad_one_and_switches_at_run_time(tiny_mcap):
     with ros_harness() as ros:
         node = ros.node("frame_listener")
         node.create_subscription(
-            Image, COLOR_TOPIC, lambda m: colours.append((_stamp_ns(m), int(image_to_numpy(m)[1, 1, 0]))),
+            Image, COLOR_TOPIC, lambda m: colours.append((stamp_to_ns(m.header.stamp), int(image_to_numpy(m)[1, 1, 0]))),
             camera_qos())
         node.create_subscription(DiagnosticArray, "/diagnostics", lambda a: statuses.extend(
             s for s in a.status if s.name == "/fake_camera_node"), 50)

@@ -37,8 +37,9 @@ PIP_ONLY = {"timm": "timm", "segment_anything": "segment-anything", "rosbags": "
             "ruckig": "ruckig", "mujoco": "mujoco", "pymodbus": "pymodbus", "pinocchio": "pin",
             "sklearn": "scikit-learn", "tqdm": "tqdm", "threadpoolctl": "threadpoolctl",
             "setuptools": "setuptools", "example_robot_data": "example-robot-data"}
-# Optional extras, imported lazily with an install hint (the real UR's RTDE path).
-OPTIONAL = {"rtde_control", "rtde_receive"}
+# Optional modules, imported lazily and only where installed: the real UR's RTDE path (with
+# an install hint) and triton (torch's own dependency, loaded before EGL by mka_sim.camera).
+OPTIONAL = {"rtde_control", "rtde_receive", "triton"}
 NODE_MODULE = re.compile(r"(_node|cell)\.py$")
 RCLPY_ADAPTERS = {"node_tools.py"}
 

@@ -50,9 +50,9 @@ from mka_msgs_py.diagnostics import RepeatFilter, status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
 from mka_msgs_py.message_types import message_class
 from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
-                                    spin_until_shutdown, stamp_to_ns, task_qos)
+                                    spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
-from mka_ur5_inspire.arm.grasp_request import stamp_ns
+from mka_msgs_py.stamps import stamp_to_ns
 
 from .cell_monitor import TaskMonitor, TaskOutcome
 from .cell_report import exit_status, format_report, report_to_json
@@ -165,13 +165,16 @@ class CellSupervisor(Node):
                 action(self.monitor)
 
     def _on_keypoints(self, msg: PoseArray) -> None:
+        try:
+            stamp = stamp_to_ns(msg.header.stamp)
+        except ValueError:
+            return  # not a normalised stamp: it names no frame of the camera
         self._with_monitor(lambda m: m.on_keypoints(pose_array_to_keypoints(msg),
-                                                    msg.header.frame_id,
-                                                    stamp_to_ns(msg.header.stamp)))
+                                                    msg.header.frame_id, stamp))
 
     def _on_pose(self, kind: str, msg: PoseStamped) -> None:
-        try:  # the driver's own stamp form, so the monitor matches its request_stamp_ns
-            stamp = stamp_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        try:  # the driver's own conversion, so the monitor matches its request_stamp_ns
+            stamp = stamp_to_ns(msg.header.stamp)
         except ValueError:
             return  # the driver drops such a request too, and says so
         self._with_monitor(lambda m: m.on_pose(kind, pose_to_matrix(msg.pose), stamp))
@@ -191,7 +194,10 @@ class CellSupervisor(Node):
         self._with_monitor(lambda m: m.on_joint_state(msg.position))
 
     def _on_overlay(self, msg: Image) -> None:
-        stamp = stamp_to_ns(msg.header.stamp)
+        try:
+            stamp = stamp_to_ns(msg.header.stamp)
+        except ValueError:
+            return
         with self._lock:  # keyed by the colour frame's stamp, shared with its keypoints
             self._overlays[stamp] = to_rgb(image_to_numpy(msg), msg.encoding)
 

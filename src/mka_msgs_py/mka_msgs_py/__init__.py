@@ -16,13 +16,15 @@ Modules:
 - :mod:`.images` — ``sensor_msgs/Image`` <-> numpy without cv_bridge.
 - :mod:`.message_types` — ROS message type names (``sensor_msgs/msg/Image``) to their rclpy
   message classes.
-- :mod:`.node_tools` — Small rclpy helpers shared by every node: QoS, stamps, parameters,
+- :mod:`.node_tools` — Small rclpy helpers shared by every node: QoS, stamp age, parameters,
   diagnostics.
 - :mod:`.pairing` — Approximate-time pairing of colour, depth and camera_info
   (message_filters is absent).
 - :mod:`.poses` — Rigid transforms (4x4, metres) and the keypoint / pose message forms.
 - :mod:`.recording` — rosbag2 recordings (mcap/sqlite3 via rosbags): write, read, pair RGB-D
   frames, replay timing.
+- :mod:`.stamps` — ``builtin_interfaces/Time`` stamps: checks and exact conversions (pure, no
+  rclpy).
 - :mod:`.tasks` — Task sentences such as ``"Press Drill"`` parsed to an (affordance, tool)
   pair.
 """

@@ -1,4 +1,4 @@
-"""Small rclpy helpers shared by every node: QoS, stamps, parameters, diagnostics.
+"""Small rclpy helpers shared by every node: QoS, stamp age, parameters, diagnostics.
 
 This is the one module of ``mka_msgs_py`` that imports ``rclpy``; the pure core
 never imports it.
@@ -22,6 +22,7 @@ from rclpy.time import Time
 
 from .contract import DIAGNOSTICS_TOPIC
 from .diagnostics import ERROR, OK, WARN, make_array, make_status
+from .stamps import validate_stamp
 
 C = TypeVar("C")
 
@@ -40,28 +41,6 @@ def task_qos() -> QoSProfile:
     """
     return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                       depth=10, durability=DurabilityPolicy.VOLATILE)
-
-
-def stamp_to_sec(stamp: Any) -> float:
-    """``builtin_interfaces/Time`` -> seconds."""
-    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
-
-
-def stamp_to_ns(stamp: Any) -> int:
-    """``builtin_interfaces/Time`` -> integer nanoseconds (exact, unlike :func:`stamp_to_sec`)."""
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
-def validate_stamp(stamp: Any) -> None:
-    """Raise ``ValueError`` unless ``stamp`` is a valid ROS time.
-
-    Valid means ``sec >= 0`` and ``0 <= nanosec < 1e9`` (``rclpy.time.Time`` refuses
-    negative seconds; a nanosec field of a second or more is not a normalised stamp).
-    """
-    sec, nanosec = int(stamp.sec), int(stamp.nanosec)
-    if sec < 0 or not 0 <= nanosec < 1_000_000_000:
-        raise ValueError(f"invalid header stamp sec={sec} nanosec={nanosec} (need sec >= 0 and "
-                         "0 <= nanosec < 1e9)")
 
 
 def age_s(node: Node, stamp: Any) -> float:

@@ -27,8 +27,8 @@ from typing import Any
 from mka_msgs_py.contract import CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
 from mka_msgs_py.diagnostics import OK, WARN
 from mka_msgs_py.message_types import message_class
-from mka_msgs_py.node_tools import (DiagnosticsReporter, camera_qos, declare_config, run_node_main,
-                                    stamp_to_ns)
+from mka_msgs_py.node_tools import DiagnosticsReporter, camera_qos, declare_config, run_node_main
+from mka_msgs_py.stamps import stamp_to_ns
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message

@@ -34,9 +34,10 @@ from mka_msgs_py.contract import (CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC, K
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.images import image_to_numpy, numpy_to_image, to_rgb
 from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, camera_qos, declare_config,
-                                    run_node_main, stamp_to_ns, stamp_to_sec)
+                                    run_node_main)
 from mka_msgs_py.pairing import FramePair, StampPairer
 from mka_msgs_py.poses import keypoints_to_pose_array, transform_points
+from mka_msgs_py.stamps import stamp_to_ns, stamp_to_sec
 from mka_msgs_py.tasks import Task
 
 from .errors import PerceptionError

@@ -38,10 +38,11 @@ from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.node_tools import (DiagnosticsReporter, declare_config, declare_typed,
                                     run_node_main)
 from mka_msgs_py.poses import pose_to_matrix
+from mka_msgs_py.stamps import stamp_to_ns
 
 from .arm.backend import BackendError, backend_class
 from .arm.grasp_request import (GraspRequest, GraspRequestAssembler, RequestConfig,
-                                Refusal, RequestDropped, RequestState, stamp_ns)
+                                Refusal, RequestDropped, RequestState)
 from .arm.grasp_sequence import GraspSequence, Phase, SequenceConfig, SequenceError
 from .arm.ik import IkConfig, IkError, Ur5Ik
 from .arm.limits import ArmLimits, WorkspaceBox
@@ -294,7 +295,7 @@ class DriverNode(Node):
 
     def _take_part(self, part: str, msg) -> None:
         try:
-            stamp = stamp_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+            stamp = stamp_to_ns(msg.header.stamp)
         except ValueError as error:
             self._report(ERROR, f"{part} refused: {error}")
             return

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Sequence
 
+from ..stamps import stamp_to_ns
 from .errors import RecordingError
 from .reader import RecordedMessage, Recording
 
@@ -47,7 +48,10 @@ def _stamp_ns(message: Any, log_time_ns: int) -> int:
     header = getattr(message, "header", None)
     if header is None:
         return log_time_ns
-    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    try:
+        return stamp_to_ns(header.stamp)
+    except ValueError as error:
+        raise RecordingError(f"a recorded message has an invalid header stamp: {error}") from error
 
 
 class FrameIndex:

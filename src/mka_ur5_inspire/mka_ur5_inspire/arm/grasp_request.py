@@ -25,9 +25,10 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
+from mka_msgs_py.stamps import NS_PER_S
+
 PARTS = ("pregrasp", "wrist", "close", "preshape")
 POSE_PARTS = ("pregrasp", "wrist")
-NS_PER_S = 1_000_000_000
 
 
 class RequestState(str, enum.Enum):
@@ -110,14 +111,6 @@ def format_stamp(stamp_ns: int) -> str:
     """``sec.nanosec`` of an integer nanosecond stamp."""
     sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
     return f"{sec}.{nanosec:09d}"
-
-
-def stamp_ns(sec: int, nanosec: int) -> int:
-    """Integer nanoseconds of a ``builtin_interfaces/Time``; ``ValueError`` when
-    ``nanosec`` is outside 0..999999999."""
-    if not 0 <= int(nanosec) < NS_PER_S:
-        raise ValueError(f"stamp nanosec {nanosec} outside 0..{NS_PER_S - 1}")
-    return int(sec) * NS_PER_S + int(nanosec)
 
 
 @dataclass
