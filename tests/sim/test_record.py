@@ -6,6 +6,8 @@ import subprocess
 from dataclasses import replace
 from pathlib import Path
 
+import cv2
+import mujoco
 import numpy as np
 import pytest
 from mka_msgs_py.contract import CAMERA_FRAME, CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC
@@ -13,7 +15,10 @@ from mka_msgs_py.node_tools import camera_qos
 from mka_msgs_py.recording import Recording, read_rgbd_frames
 from sensor_msgs.msg import CameraInfo, Image
 
+from mka_sim.camera import offscreen_renderer
+from mka_sim.physics import CellPhysics
 from mka_sim.record import GROUND_TRUTH_FILE, load_record_config, record
+from mka_sim.scene import CAMERA_NAME, build_scene
 from tests.ros_harness import executable, ros_harness, run_node, wait_for
 
 DEMO = Path(__file__).resolve().parents[1] / "fixtures" / "recordings" / "demo"
@@ -75,6 +80,36 @@ def test_demo_fixture_is_small_and_complete():
     lower_half = frames[0].depth_m[frames[0].depth_m.shape[0] // 2:]
     assert np.isfinite(lower_half).mean() > 0.99
     assert np.isfinite(frames[0].depth_m).mean() > 0.6
+
+
+def test_the_recording_arm_pose_leaves_only_the_base_in_view_clear_of_the_tools():
+    """With the recorder's arm pose (folded behind its base) the oblique camera sees the
+    robot's base, shoulder and the foot of the upper arm at the image's left edge and no
+    link beyond; on the demo placements no robot pixel touches a tool pixel, so a depth
+    object mask cannot join them."""
+    config = load_record_config("sim.yaml")
+    physics = CellPhysics(build_scene(config.scene))
+    physics.set_arm(config.arm_positions)
+    physics.open_hand()
+    renderer = offscreen_renderer(physics.model, config.scene.camera.height, config.scene.camera.width)
+    renderer.enable_segmentation_rendering()
+    model = physics.model
+    names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(model.ngeom)]
+    bodies = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]) for g in range(model.ngeom)]
+    robot = [g for g in range(model.ngeom) if bodies[g] not in ("world", "drill", "surface_probe")]
+    tool = [g for g in range(model.ngeom) if names[g].startswith("drill/")]
+    try:
+        for frame in json.loads((DEMO / GROUND_TRUTH_FILE).read_text())["frames"]:
+            physics.set_tool_pose("drill", np.array(frame["tools"]["drill"]["pose_base"]))
+            mujoco.mj_forward(model, physics.data)
+            renderer.update_scene(physics.data, CAMERA_NAME)
+            segmentation = renderer.render()[..., 0]
+            seen = {bodies[g] for g in np.unique(segmentation) if g in robot}
+            assert seen <= {"base_link", "shoulder_link", "upper_arm_link"}, seen
+            near_tool = cv2.dilate(np.isin(segmentation, tool).astype(np.uint8), np.ones((5, 5), np.uint8))
+            assert not (near_tool.astype(bool) & np.isin(segmentation, robot)).any()
+    finally:
+        renderer.close()
 
 
 def test_cli_rejects_an_unknown_tool(tmp_path):

@@ -42,7 +42,9 @@ class RecordConfig:
     seed: RNG seed (placement, noise); start_time_ns: stamp of the first frame (ns since
     the epoch, fixed so a seed reproduces the bag exactly); settle_s: simulated seconds
     the tools fall/settle before each frame; arm_positions: the arm's joints while
-    recording (rad, UR_JOINTS order; default is out of the camera's view); storage:
+    recording (rad, UR_JOINTS order; default: folded behind its base, so the oblique cell
+    camera sees only the base, shoulder and upper arm's foot, at the image's edge, clear of
+    the tools); storage:
     ``mcap`` or ``sqlite3``; topics and frame ids default to the contract's.
     """
 
