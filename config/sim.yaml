@@ -7,7 +7,7 @@ mka_sim_record:
     seed: 0                   # RNG seed: placement, depth noise and holes
     settle_s: 0.3             # simulated time the tools settle before each frame
     storage: mcap             # mcap | sqlite3
-    arm_positions: [3.14159, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]  # folded behind the base: only base and shoulder in view, at the edge
+    arm_positions: [3.14159, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]  # folded behind the base: only its foot in view, at the image edge
     scene.tools: [drill]      # drill, flashlight, spraybottle, kettle
     scene.table_top_z: 0.0    # table top = robot mounting plane
     camera.width: 640
