@@ -33,6 +33,7 @@ mka_sim_eval:
       driver: driver.yaml           # driver_node: model, limits, workspace, planner, ik, sequence
       contact_calibration: sim_contact_calibration.yaml  # sim-only overlay, measured by mka-sim-calibrate
     initial_arm: [-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724]  # rad; flange (0.3, 0, 0.6) m, hand down
+    observe_arm: [3.14159, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]      # rad; while the frame is taken: out of the camera's view
     start_back_from_pregrasp_m: 0.03    # trial starts this far behind the pre-grasp, on the approach line
     settle_s: 0.5                       # simulated time the placed tool settles
     sample_period_s: 0.1                # hold sampling period

@@ -12,6 +12,7 @@ from mka_sim.closed_loop import ClosedLoop, ClosedLoopConfig, load_closed_loop_c
 from mka_sim.evaluate import TASKS, main
 from mka_sim.keypoint_source import OracleKeypoints
 from mka_sim.calibrate import main as calibrate_main, reference_pose
+from mka_sim.camera import RgbdRenderer
 from mka_sim.tools import find_task
 from mka_msgs_py.poses import transform_points
 
@@ -97,3 +98,36 @@ def test_kgt_on_the_ground_truth_reproduces_the_calibration_grasp(loop, task):
     assert np.linalg.norm(plan.wrist[:3, 3] - expected[:3, 3]) < 0.01
     cos_angle = (np.trace(plan.wrist[:3, :3].T @ expected[:3, :3]) - 1.0) / 2.0
     assert np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0))) < 8.0
+
+
+def test_the_frame_is_taken_with_the_arm_parked_out_of_the_cameras_view():
+    """The arm at ``initial_arm`` stands in the oblique camera's view (its depth joined the
+    tool's object mask in some placements); the trial's frame is taken with it parked."""
+    frames = []
+
+    class FrameRecorder:
+        needs_images = True
+
+        def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
+            frames.append(depth_mm.copy())
+            raise ValueError("frame recorded")
+
+    config = load_closed_loop_config()
+    loop = ClosedLoop(FrameRecorder(), config)
+    renderer = None
+    try:
+        assert loop.run_trial("Press Drill", 0, 0).reason == "perception: frame recorded"
+        tool, _, pose = loop.placement("Press Drill", 0, 0)
+        physics = loop.place(tool.name, pose).physics
+        renderer = RgbdRenderer(physics.scene)
+        with loop.arm_parked(physics):
+            np.testing.assert_allclose(physics.arm_positions(), config.observe_arm)
+            parked = renderer.render(physics.data)[1]
+        np.testing.assert_allclose(physics.arm_positions(), config.initial_arm)
+        in_view = renderer.render(physics.data)[1]
+    finally:
+        if renderer is not None:
+            renderer.close()
+        loop.close()
+    np.testing.assert_array_equal(frames[0], parked)
+    assert np.count_nonzero(in_view != parked) > 1000, "the arm at initial_arm is not in view"

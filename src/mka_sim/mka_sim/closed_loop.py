@@ -15,8 +15,9 @@ deterministic for its seed and runs as fast as the CPU allows.
 from __future__ import annotations
 
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
+from typing import Callable, Iterator, Mapping
 
 import mujoco
 import numpy as np
@@ -53,6 +54,10 @@ class ClosedLoopConfig:
 
     initial_arm: arm joints at the start of each trial (rad, UR_JOINTS order; hand
     pointing down, flange at (0.3, 0, 0.6) m, clear of every tool);
+    observe_arm: arm joints while the trial's camera frame is taken (rad; folded behind the
+    base, out of the camera's view, as ``mka-sim-record`` holds it), as a real cell parks
+    the arm before it looks: the arm at ``initial_arm`` stands in the oblique camera's view
+    behind the tool and its depth can join the tool's object mask;
     start_back_from_pregrasp_m: when > 0, the trial starts with the flange this far behind
     the pre-grasp pose, on the line from the grasp through the pre-grasp (IK seeded with
     ``initial_arm``), so the approach leg continues the final approach and comes from clear
@@ -69,6 +74,7 @@ class ClosedLoopConfig:
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     files: CellFiles = field(default_factory=CellFiles)
     initial_arm: tuple = (-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724)
+    observe_arm: tuple = (3.14159, -1.5708, 1.5708, -1.5708, -1.5708, 0.0)
     start_back_from_pregrasp_m: float = 0.03
     settle_s: float = 0.5
     sample_period_s: float = 0.1
@@ -168,6 +174,16 @@ class ClosedLoop:
         backend.advance(c.settle_s)
         return backend
 
+    @contextmanager
+    def arm_parked(self, physics: CellPhysics) -> Iterator[None]:
+        """The arm at ``observe_arm`` (out of the camera's view) inside the block, back at
+        ``initial_arm`` after it; physics does not advance, so the tool does not move."""
+        physics.set_arm(self.config.observe_arm)
+        try:
+            yield
+        finally:
+            physics.set_arm(self.config.initial_arm)
+
     def execute(self, backend: MujocoBackend, pregrasp: np.ndarray, wrist: np.ndarray,
                 preshape, closed, on_closed: Callable[[], None] | None = None
                 ) -> tuple[Phase, str]:
@@ -227,7 +243,8 @@ class ClosedLoop:
         rgb = depth = None
         intrinsics = renderer.intrinsics if renderer else None
         if self.source.needs_images:
-            rgb, depth = renderer.render(physics.data)
+            with self.arm_parked(physics):
+                rgb, depth = renderer.render(physics.data)
         try:
             points = self.source.keypoints(spec.name, rgb, depth, intrinsics, truth)
         except (ValueError, RuntimeError) as error:

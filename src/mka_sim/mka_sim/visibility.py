@@ -46,8 +46,9 @@ def seen_contacts(loop: ClosedLoop, renderers: dict[str, RgbdRenderer], task: st
         renderers[tool.name] = RgbdRenderer(physics.scene)
     renderer = renderers[tool.name]
     contacts_base = transform_points(physics.tool_pose(tool.name), spec.contacts)
-    return camera_view(contacts_base, physics.scene.calibration, renderer.intrinsics,
-                       renderer.true_depth(physics.data))[2]
+    with loop.arm_parked(physics):  # as the closed loop takes its frame
+        depth = renderer.true_depth(physics.data)
+    return camera_view(contacts_base, physics.scene.calibration, renderer.intrinsics, depth)[2]
 
 
 def summarise_visibility(seen: Sequence[Sequence[bool]]) -> dict:
