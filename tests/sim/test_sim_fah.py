@@ -156,3 +156,38 @@ def test_bad_configurations_are_refused(change, message):
 def test_cli_reports_a_bad_tool_with_exit_code_2(tmp_path, capsys):
     assert main([str(tmp_path / "x"), "--seen-tools", "hammerhead", "--quiet"]) == 2
     assert "unknown tools" in capsys.readouterr().err
+
+
+def test_part_masks_label_the_train_ego_images_only_and_change_no_image(tiny, tmp_path):
+    out, _ = tiny
+    small = replace(TINY, tasks=("press_drill",), train_exo=1, val_ego=1, test_ego=0,
+                    unseen_ego=0, part_masks=True)
+    manifest = generate(tmp_path / "parts", small)
+    index = json.loads((tmp_path / "parts" / "train" / "parts.json").read_text())
+    drill_parts = [p.name for p in load_tools()["drill"].parts]
+    assert index["parts"] == {"0": "background"} | {str(i): f"drill/{name}"
+                                                    for i, name in enumerate(drill_parts, start=1)}
+    image = "Seen/trainset/egocentric/press/drill/drill_ego_0000.jpg"
+    assert index["images"] == {image: "part_masks/press/drill/drill_ego_0000.png"}   # no exo, no val
+    assert not (tmp_path / "parts" / "val" / "part_masks").exists()
+    # the masks do not touch the images' random streams: the same JPEG as without masks
+    assert (tmp_path / "parts" / "train" / image).read_bytes() == (out / "train" / image).read_bytes()
+    mask = read_gray(tmp_path / "parts" / "train" / index["images"][image])
+    assert mask.shape == (160, 160) and set(np.unique(mask)) <= set(range(len(drill_parts) + 1))
+    record = manifest["images"]["train"]["egocentric/press_drill"][0]
+    assert int((mask > 0).sum()) == record["tool_pixels"]      # every tool pixel, nothing else
+    again = generate(tmp_path / "again", small)
+    assert again["images"] == manifest["images"]
+    assert (tmp_path / "again" / "train" / index["images"][image]).read_bytes() == \
+        (tmp_path / "parts" / "train" / index["images"][image]).read_bytes()
+
+
+def test_part_mask_maps_geoms_to_part_ids_and_refuses_a_missing_part(drill_renderer):
+    model = drill_renderer.model
+    trigger, table = model.geom("drill/trigger").id, model.geom("table").id
+    ids = np.array([[trigger, table], [-1, 1_000_003]])
+    names = {f"drill/{p.name}": i for i, p in enumerate(load_tools()["drill"].parts, start=1)}
+    mask = drill_renderer.part_mask(ids, names)
+    assert mask.dtype == np.uint8 and mask.tolist() == [[names["drill/trigger"], 0], [0, 0]]
+    with pytest.raises(KeyError, match="drill/trigger"):
+        drill_renderer.part_mask(ids, {k: v for k, v in names.items() if k != "drill/trigger"})

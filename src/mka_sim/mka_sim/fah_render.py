@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import colorsys
 from dataclasses import dataclass, field
+from typing import Mapping
 
 import cv2
 import mujoco
@@ -95,7 +96,9 @@ class RenderedImage:
     point); ``keypoints_xy`` (3, 2) the task's contact keypoints (role order functional,
     little, wrist) and ``visible`` per keypoint (ego images with a task only); ``view``
     "cell" or "free"; ``tool_pixels`` visible tool pixels; ``occluded`` share of the tool
-    hidden by the hand (exo); ``tool_pose`` (4x4, base_link)."""
+    hidden by the hand (exo); ``tool_pose`` (4x4, base_link); ``geom_ids`` (S, S) the
+    MuJoCo geom id drawn at each pixel of ``rgb`` (ego images; -1 = nothing, distractor k =
+    ``DISTRACTOR_ID_BASE`` + k), the source of :meth:`FahRenderer.part_mask`."""
 
     rgb: np.ndarray
     prompt_xy: tuple
@@ -105,6 +108,7 @@ class RenderedImage:
     keypoints_xy: np.ndarray | None = None
     visible: tuple = ()
     occluded: float = 0.0
+    geom_ids: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -379,7 +383,25 @@ class FahRenderer:
             uv, z = gl.project(world)
             visible = tuple(self._visible(uv, z, depth))
             keypoints = uv @ affine[:, :2].T + affine[:, 2]
-        return RenderedImage(rgb, self._prompt(mask), view, pixels, pose, keypoints, visible)
+        return RenderedImage(rgb, self._prompt(mask), view, pixels, pose, keypoints, visible,
+                             geom_ids=ids)
+
+    def part_mask(self, geom_ids: np.ndarray, part_ids: Mapping[str, int]) -> np.ndarray:
+        """Part-label mask (uint8, same shape as ``geom_ids``): each pixel of a tool geom gets
+        ``part_ids["<tool>/<part>"]`` (the geom's name), everything else — background,
+        table, robot, distractors — 0. Raises ``KeyError`` for a tool part missing from
+        ``part_ids``; ids must be 1..255."""
+        lookup = np.zeros(self.model.ngeom + 1, dtype=np.uint8)   # last slot: not a geom
+        for geom in self.tool_geoms:
+            name = self.model.geom(int(geom)).name
+            if name not in part_ids:
+                raise KeyError(f"no part id for {name!r}")
+            if not 1 <= part_ids[name] <= 255:
+                raise ValueError(f"part id of {name!r} must be 1..255, got {part_ids[name]}")
+            lookup[geom] = part_ids[name]
+        ids = np.asarray(geom_ids)
+        inside = (ids >= 0) & (ids < self.model.ngeom)
+        return lookup[np.where(inside, ids, self.model.ngeom)]
 
     @staticmethod
     def _visible(uv: np.ndarray, z: np.ndarray, depth: np.ndarray) -> list[bool]:

@@ -11,6 +11,13 @@ Four dataset roots, each read unchanged by ``mka-train`` / ``mka-eval`` (FAH lay
   little, wrist) drawn with the evaluation's keypoint renderer;
 - ``test_unseen/Seen/testset/`` — the unseen tools (test only).
 
+With ``--part-masks``, every train ego image also gets a part-label mask
+``train/part_masks/<aff>/<tool>/<stem>.png`` (uint8: the id of the tool part drawn at each
+pixel, from MuJoCo's segmentation render; 0 = background, table, robot, distractors) and
+``train/parts.json`` names the ids (``<tool>/<part>`` of the seen tools). Only the train
+split gets masks (they are the labels of ``mka-pretrain-backbone``); like ``keypoints.json``
+they live outside ``Seen/``, so ``mka-train`` never reads them.
+
 Every image has its own random stream from (seed, split, task, view, index), so a dataset
 is a pure function of its configuration, and adding a task or images leaves the others
 unchanged. ``manifest.json`` records the configuration, the seeds, the tools of each split
@@ -40,9 +47,10 @@ from mka_perception.evaluation.heatmaps import HeatmapConfig, heatmap_to_uint8, 
 from mka_perception.synthetic.fah_writer import labelme_json
 
 from .fah_render import FahRenderer, RenderConfig, RenderedImage
-from .tools import ToolSpec, load_tools
+from .tools import ToolSpec, load_tools, part_geom_name
 
 SPLITS = ("train", "val", "test_seen", "test_unseen")
+PART_MASK_DIR = "part_masks"
 DEFAULT_SEEN_TOOLS = ("drill", "flashlight", "spraybottle", "kettle")
 
 
@@ -55,7 +63,7 @@ class SimFahConfig:
     tasks (empty = every task of those tools); train_ego / train_exo / val_ego /
     test_ego / unseen_ego: images per task; seed: master seed; tools_file: tool spec YAML
     ("" = packaged); gestures_file: gesture table (closed shapes of the working grasps);
-    jpeg_quality: 0..100.
+    jpeg_quality: 0..100; part_masks: also write the train ego images' part-label masks.
     """
 
     seen_tools: tuple = DEFAULT_SEEN_TOOLS
@@ -70,6 +78,7 @@ class SimFahConfig:
     tools_file: str = ""
     gestures_file: str = "gestures.yaml"
     jpeg_quality: int = 95
+    part_masks: bool = False
     render: RenderConfig = field(default_factory=RenderConfig)
     heatmap: HeatmapConfig = field(default_factory=HeatmapConfig)
 
@@ -131,6 +140,25 @@ def plan_jobs(config: SimFahConfig, tools: Mapping[str, ToolSpec]) -> list[Job]:
     return jobs
 
 
+def part_ids(seen_tools: Sequence[str], tools: Mapping[str, ToolSpec]) -> dict[str, int]:
+    """Part-label ids: ``<tool>/<part>`` -> 1.. in the order of ``seen_tools`` and of each
+    tool's parts (0 is everything that is not a seen tool's part)."""
+    names = [part_geom_name(tool, part.name) for tool in seen_tools for part in tools[tool].parts]
+    if len(names) > 255:
+        raise ValueError(f"{len(names)} parts do not fit a uint8 mask (at most 255)")
+    return {name: index for index, name in enumerate(names, start=1)}
+
+
+def write_part_mask(out: Path, job: Job, index: int, mask: np.ndarray) -> str:
+    """Write a train ego image's part mask (PNG); returns its path relative to ``train/``."""
+    folder = out / "train" / PART_MASK_DIR / job.affordance / job.tool
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{job.tool}_{job.view[:3]}_{index:04d}.png"
+    if not cv2.imwrite(str(path), mask):
+        raise OSError(f"cannot write {path}")
+    return str(path.relative_to(out / "train"))
+
+
 def image_stream(seed: int, job: Job, index: int) -> np.random.Generator:
     """The generator of one image: (seed, split, task, view, index); the task enters by a
     stable hash of its name, so adding tasks changes no other image."""
@@ -179,6 +207,8 @@ def generate(out: Path, config: SimFahConfig = SimFahConfig(), progress=None) ->
     jobs = plan_jobs(config, tools)
     total, done = sum(j.count for j in jobs), 0
     records: dict[str, dict[str, list]] = {}
+    ids = part_ids(split_tools(config, tools)["seen"], tools) if config.part_masks else {}
+    masks: dict[str, str] = {}
     started = time.monotonic()
     renderers: dict[str, FahRenderer] = {}
     try:
@@ -192,7 +222,11 @@ def generate(out: Path, config: SimFahConfig = SimFahConfig(), progress=None) ->
                 rng = image_stream(config.seed, job, index)
                 image = (renderer.exo(rng, job.task, closed) if job.view == "exocentric"
                          else renderer.ego(rng, job.task))
-                folder.append(write_image(out, job, index, image, config))
+                record = write_image(out, job, index, image, config)
+                if ids and job.split == "train" and job.view == "egocentric":
+                    masks[str(Path(record["file"]).relative_to("train"))] = write_part_mask(
+                        out, job, index, renderer.part_mask(image.geom_ids, ids))
+                folder.append(record)
                 done += 1
                 if progress is not None:
                     progress(done, total)
@@ -213,7 +247,17 @@ def generate(out: Path, config: SimFahConfig = SimFahConfig(), progress=None) ->
     out.mkdir(parents=True, exist_ok=True)
     (out / "manifest.json").write_text(json.dumps(manifest, indent=1))
     write_train_keypoints(out, records.get("train", {}))
+    if masks:
+        write_parts_index(out, ids, masks)
     return manifest
+
+
+def write_parts_index(out: Path, ids: Mapping[str, int], masks: Mapping[str, str]) -> None:
+    """``train/parts.json``: the part names by id and, per train ego image (path relative
+    to ``train/``), its mask."""
+    names = {"0": "background"} | {str(index): name for name, index in ids.items()}
+    (out / "train" / "parts.json").write_text(json.dumps(
+        {"parts": names, "images": dict(sorted(masks.items()))}, indent=1))
 
 
 def write_train_keypoints(out: Path, train_records: Mapping[str, list]) -> None:
@@ -242,6 +286,8 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                             help="images per task")
     parser.add_argument("--size", type=int, default=d.render.image_size, help="image side (px)")
     parser.add_argument("--tools-file", default=d.tools_file)
+    parser.add_argument("--part-masks", action="store_true",
+                        help="also write part-label masks of the train ego images (train/parts.json)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser.parse_args(argv)
 
@@ -253,7 +299,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                      unseen_tools=tuple(args.unseen_tools), tasks=tuple(args.tasks),
                      train_ego=args.train_ego, train_exo=args.train_exo, val_ego=args.val_ego,
                      test_ego=args.test_ego, unseen_ego=args.unseen_ego, tools_file=args.tools_file,
-                     render=replace(d.render, image_size=args.size))
+                     part_masks=args.part_masks, render=replace(d.render, image_size=args.size))
     bar = None
     if not args.quiet:
         from tqdm import tqdm
