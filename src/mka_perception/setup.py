@@ -21,6 +21,7 @@ setup(
             "keypoint_node = mka_perception.keypoint_node:main",
             "fake_camera_node = mka_perception.fake_camera_node:main",
             "mka-train = mka_perception.train:main",
+            "mka-pretrain-backbone = mka_perception.pretrain_backbone:main",
             "mka-eval = mka_perception.evaluate:main",
             "mka-synth-fah = mka_perception.synth_fah:main",
             "mka-train-supervised = mka_perception.learning.supervised:main",

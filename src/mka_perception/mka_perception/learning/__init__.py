@@ -10,6 +10,8 @@ Modules:
   head, Extract, PartSelect.
 - :mod:`.fah_dataset` — Reading an FAH-layout dataset (docs/design.md section 7).
 - :mod:`.losses` — CMKA training losses: ``L = L_cls + L_cos`` (paper Eq. 6-7).
+- :mod:`.part_pretrain` — Part-aware backbone pretraining: per-patch part classification on
+  rendered part masks (``mka-pretrain-backbone``).
 - :mod:`.prompt_regions` — Object regions of an RGB image from its prompt point (FAH has no
   depth; SAM weights are optional).
 - :mod:`.provenance` — Shipping a trained checkpoint with its provenance: where its data,
