@@ -127,3 +127,49 @@ def test_an_oracle_closed_loop_report_is_refused(round_outputs, capsys):
     (root / "loop_8222.json").write_text(json.dumps(sim_eval_report(8222, source="oracle")))
     assert main(argv) == 2
     assert "expected 'checkpoint'" in capsys.readouterr().err
+
+
+def pretrained_round(round_outputs):
+    """The round's best.pt re-saved as trained on a backbone weights file (not carried), the
+    file and its mka-pretrain-backbone sidecar."""
+    from mka_perception.model.weights import file_sha256
+
+    argv, root = round_outputs
+    model = load_checkpoint(root / "run" / "best.pt")
+    weights = root / "part_backbone.pt"
+    torch.save(model.backbone.vit.state_dict(), weights)
+    sha = file_sha256(weights)
+    save_checkpoint(model, root / "run" / "best.pt", include_backbone=False, weights_sha256=sha,
+                    extra={"epoch": 2, "step": 4, "backbone_origin": f"loaded from {weights} (sha256 {sha})"})
+    sidecar = {"sha256": sha, "made_by": "mka-pretrain-backbone --data d/train --out part_backbone.pt",
+               "data": "d/train", "config": {"epochs": 3}, "backbone": {"depth": 3},
+               "parts": ["background", "drill/trigger"], "train_images": 7, "holdout_images": 1,
+               "wall_s": 9.5, "epochs": [{"epoch": 3, "loss": 0.5}]}
+    weights.with_name("part_backbone.pt.json").write_text(json.dumps(sidecar))
+    return argv, root, weights, sha
+
+
+def test_a_pretrained_backbone_is_named_with_its_sha_and_how_it_was_made(round_outputs):
+    argv, root, weights, sha = pretrained_round(round_outputs)
+    assert main(argv + ["--backbone-weights", str(weights)]) == 0
+    provenance = read_checkpoint(root / "models" / "shipped.pt")["extra"]["provenance"]
+    backbone = provenance["backbone"]
+    assert backbone["file"] == "part_backbone.pt" and backbone["sha256"] == sha
+    assert backbone["made_by"].startswith("mka-pretrain-backbone ") and backbone["wall_s"] == 9.5
+    assert backbone["parts"] == ["background", "drill/trigger"] and backbone["last_epoch"]["epoch"] == 3
+    assert "mka-pretrain-backbone" in provenance["summary"] and "RANDOM" not in provenance["summary"]
+    load_checkpoint(root / "models" / "shipped.pt", str(weights))
+
+
+def test_a_checkpoint_without_its_backbone_needs_the_weights_file(round_outputs, capsys):
+    argv, root, weights, _ = pretrained_round(round_outputs)
+    assert main(argv) == 2
+    assert "does not carry its backbone" in capsys.readouterr().err
+    other = root / "other.pt"
+    torch.save({k: v + 1 for k, v in torch.load(weights, weights_only=True).items()}, other)
+    assert main(argv + ["--backbone-weights", str(other)]) == 2
+    assert "the checkpoint was trained with" in capsys.readouterr().err
+    weights.with_name("part_backbone.pt.json").write_text(json.dumps({"sha256": "0" * 64}))
+    assert main(argv + ["--backbone-weights", str(weights)]) == 2
+    assert "describes another file" in capsys.readouterr().err
+    assert not (root / "models" / "shipped.pt").exists()

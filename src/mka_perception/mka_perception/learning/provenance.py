@@ -15,7 +15,11 @@ run's paths, the seed, the validation KLD per epoch from the run's ``log.jsonl``
 epoch chosen on it, the wall time), and ``metrics``: validation at the chosen epoch,
 ``mka-eval`` on test_seen / test_unseen (CMKA, ReKep*, centroid, the CMKA − ReKep*
 intervals), the supervised upper bound, and ``mka-sim-eval --source checkpoint`` per seed
-and task.
+and task. A checkpoint trained on a backbone weights file (``mka-train --backbone-weights``)
+names it with ``--backbone-weights``: ``backbone`` then holds the file's name, SHA-256 and
+size and, from the ``<file>.json`` that ``mka-pretrain-backbone`` wrote beside it, how it was
+made (command, data, settings, parts, wall time, last epoch); the file must be the one the
+checkpoint was trained with (its SHA-256 is in the checkpoint).
 
     mka-ship-checkpoint --checkpoint /tmp/learn/run/best.pt --run /tmp/learn/run \\
         --data /tmp/learn/simfah --data-command "mka-sim-fah /tmp/learn/simfah --seed 0" \\
@@ -44,6 +48,11 @@ RUN_ONLY_FIELDS = ("data_root", "out_dir", "val_root", "progress")  # paths of o
 INTERVAL_METRICS = ("kld", "sim", "nss")
 SUMMARY = ("CMKA trained weakly (images + image-level labels) on the MuJoCo cell's mka-sim-fah "
            "data; RANDOM small ViT backbone (no DINOv2 weights here), stored in the checkpoint")
+SUMMARY_PRETRAINED = ("CMKA trained weakly (images + image-level labels) on the MuJoCo cell's "
+                      "mka-sim-fah data, on a frozen small ViT pretrained by mka-pretrain-backbone on "
+                      "part-label masks of the seen tools' train renders (not DINOv2; stronger "
+                      "supervision than the paper's backbone had); the weights file is named in "
+                      "provenance.backbone")
 
 
 class ProvenanceError(ValueError):
@@ -140,6 +149,33 @@ def closed_loop_section(documents: Sequence[Mapping], command: str, commit: str)
             "seeds": seeds, "wall_s": wall_s}
 
 
+def backbone_section(weights: Path, payload: Mapping) -> dict:
+    """The backbone weights file a checkpoint was trained with: name, SHA-256, size and how it
+    was made (the ``mka-pretrain-backbone`` sidecar ``<file>.json``)."""
+    from ..model.weights import file_sha256
+
+    if not Path(weights).is_file():
+        raise ProvenanceError(f"backbone weights file {str(weights)!r} does not exist")
+    sha = file_sha256(weights)
+    trained_with = payload.get("backbone", {}).get("weights_sha256", "")
+    if sha != trained_with:
+        raise ProvenanceError(f"{weights} has sha256 {sha[:12]}..., the checkpoint was trained with "
+                              f"{trained_with[:12] or 'no weights file'}...")
+    made = read_json(Path(weights).with_name(Path(weights).name + ".json"),
+                     "backbone weights sidecar (mka-pretrain-backbone)")
+    if made.get("sha256") != sha:
+        raise ProvenanceError(f"the sidecar of {weights} describes another file "
+                              f"(sha256 {str(made.get('sha256'))[:12]}...)")
+    try:
+        return {"file": Path(weights).name, "sha256": sha, "bytes": Path(weights).stat().st_size,
+                "made_by": made["made_by"], "data": made["data"], "config": made["config"],
+                "architecture": made["backbone"], "parts": made["parts"],
+                "train_images": made["train_images"], "holdout_images": made["holdout_images"],
+                "wall_s": made["wall_s"], "last_epoch": made["epochs"][-1]}
+    except (KeyError, IndexError) as error:
+        raise ProvenanceError(f"the sidecar of {weights} lacks {error}") from error
+
+
 def ship(checkpoint: Path, provenance: Mapping, out: Path) -> dict:
     """Write ``out`` (the checkpoint with ``extra.provenance``) and its JSON sidecar; returns the
     sidecar."""
@@ -177,6 +213,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
                         "--checkpoint <this file> --trials 20 --seed <seed> --tasks <7 tasks>")
     parser.add_argument("--closed-loop-commit", required=True, help="commit the closed loop ran at")
     parser.add_argument("--commit", required=True, help="commit of the code that trained it")
+    parser.add_argument("--backbone-weights", type=Path, default=None,
+                        help="the backbone weights file the checkpoint was trained with "
+                             "(mka-pretrain-backbone output, its .json beside it)")
     parser.add_argument("--docs", default="docs/learning.md, 'Learning the simulated cell'")
     parser.add_argument("--out", required=True, type=Path, help="checkpoint to write (.json beside it)")
     return parser.parse_args(argv)
@@ -185,7 +224,11 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     try:
-        extra = read_checkpoint(args.checkpoint).get("extra", {})
+        payload = read_checkpoint(args.checkpoint)
+        extra = payload.get("extra", {})
+        if not payload["backbone"].get("included") and args.backbone_weights is None:
+            raise ProvenanceError("the checkpoint does not carry its backbone: name the weights "
+                                  "file it was trained with (--backbone-weights)")
         log = training_log(args.run)
         wall = args.train_wall_s if args.train_wall_s is not None else sum(r["seconds"] for r in log)
         training = training_section(args.train_config, args.train_command, log,
@@ -201,9 +244,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         metrics["closed_loop"] = closed_loop_section(
             [read_json(path, "--closed-loop") for path in args.closed_loop],
             args.closed_loop_command, args.closed_loop_commit)
-        provenance = {"summary": SUMMARY, "commit": check_commit(args.commit, "--commit"),
+        provenance = {"summary": SUMMARY if args.backbone_weights is None else SUMMARY_PRETRAINED,
+                      "commit": check_commit(args.commit, "--commit"),
                       "data": data_section(args.data, args.data_command, args.data_commit),
                       "training": training, "metrics": metrics, "docs": args.docs}
+        if args.backbone_weights is not None:
+            provenance["backbone"] = backbone_section(args.backbone_weights, payload)
         sidecar = ship(args.checkpoint, provenance, args.out)
     except (ProvenanceError, CheckpointError, OSError, KeyError, ValueError) as error:
         print(f"mka-ship-checkpoint: {error}", file=sys.stderr)
