@@ -53,9 +53,9 @@ class PretrainConfig:
     saturation (0 = none); seed: backbone init, holdout, batches and augmentation.
     """
 
-    epochs: int = 60
+    epochs: int = 100
     batch_size: int = 16
-    lr: float = 0.0005
+    lr: float = 0.001
     weight_decay: float = 0.05
     warmup_epochs: int = 3
     balance: float = 0.5
