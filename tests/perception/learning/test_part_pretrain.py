@@ -14,8 +14,10 @@ import yaml
 from mka_perception.learning.part_pretrain import (PartData, PartDataError, PartPretrainer, PretrainConfig,
                                                    class_weights, patch_targets)
 from mka_perception.model.backbone import BackboneConfig, DinoBackbone
+from mka_perception.model.checkpoint import build_model
 from mka_perception.model.weights import file_sha256, load_backbone_weights
 from mka_perception.pretrain_backbone import main, pretrain_config_from_yaml
+from mka_perception.train import config_from_yaml
 
 TINY_BACKBONE = BackboneConfig(image_size=56, depth=2, embed_dim=48, num_heads=2, num_layers_out=2)
 FAST = PretrainConfig(epochs=12, batch_size=4, lr=0.003, warmup_epochs=1, holdout_fraction=0.25)
@@ -97,6 +99,9 @@ def test_cli_writes_weights_that_the_backbone_loader_loads(tmp_path):
     assert (info.layout, info.sha256) == ("timm", sidecar["sha256"])
     saved = torch.load(out, weights_only=True)
     assert torch.equal(model.vit.state_dict()["blocks.0.attn.qkv.weight"], saved["blocks.0.attn.qkv.weight"])
+    # the configured CMKA (the training YAML's model) takes it through backbone_weights
+    cmka = build_model(config_from_yaml(str(tmp_path / "train.yaml")).model, str(out))
+    assert torch.equal(cmka.backbone.vit.state_dict()["norm.weight"], saved["norm.weight"])
 
 
 def test_shipped_yaml_equals_the_defaults():
