@@ -65,9 +65,9 @@ def test_the_controller_rejects_a_start_away_from_the_arm(leg):
 def test_a_goal_time_of_zero_waits_for_the_goal_tolerance(leg):
     controller = ScaledController(UR_JOINTS, HOME)
     controller.start(controller.validate(leg), controller.tolerances({}, {}, 0.0), 0.0)
-    controller.disturbance = np.array([0.0, 0.15, 0.0, 0.0, 0.0, 0.0])  # path 0.2, goal 0.1
+    controller.plant.disturbance = np.array([0.0, 0.15, 0.0, 0.0, 0.0, 0.0])  # path 0.2, goal 0.1
     assert controller.step(leg.duration + 100.0, 1.0).result is None, "0 = no time limit"
-    controller.disturbance = np.zeros(6)
+    controller.plant.disturbance = np.zeros(6)
     assert controller.step(leg.duration + 101.0, 1.0).result.succeeded
 
 

@@ -1,4 +1,4 @@
-"""A kinematic stand-in for the UR driver's scaled_joint_trajectory_controller (pure core).
+"""The UR driver's scaled_joint_trajectory_controller over a joint plant (pure core).
 
 What it reproduces, per control cycle (:meth:`ScaledController.step`):
 
@@ -14,15 +14,18 @@ What it reproduces, per control cycle (:meth:`ScaledController.step`):
   does), else GOAL_TOLERANCE_VIOLATED.
 - **Cancel / abort**: hold where the arm is (CANCELED / ABORTED).
 
-The "arm" tracks the desired trajectory perfectly; ``disturbance`` (rad per joint) is added
-to the measured joints to model an arm pushed off its path (tests use it to trip the
-tolerances). Tolerance values follow ``control_msgs/JointTolerance``: 0 = the controller's
-default, negative = not checked.
+What the arm is, is the plant's business (:class:`JointPlant`): each cycle the controller
+commands the desired joints to it and checks the tolerances against what it measures.
+:class:`KinematicPlant` tracks the command perfectly, plus a ``disturbance`` (rad per
+joint) added to the measured joints to model an arm pushed off its path (fake_arm_node;
+tests use it to trip the tolerances); the MuJoCo cell's plant is its joint servos
+(``mka_sim``). Tolerance values follow ``control_msgs/JointTolerance``: 0 = the
+controller's default, negative = not checked.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Mapping, Protocol, Sequence
 
 import numpy as np
 
@@ -30,6 +33,32 @@ from .motion_result import MotionOutcome, MotionResult
 from .scaled_time import ScaledTime
 from .trajectory import SampledTrajectory
 from .trajectory_checks import ControllerTolerances, check_controller_rules
+
+
+class JointPlant(Protocol):
+    """The arm behind the controller, in the controller's joint order."""
+
+    def command(self, positions: np.ndarray, velocities: np.ndarray) -> None:
+        """Servo set-point for this cycle: positions (rad) and velocities (rad/s)."""
+
+    def measured(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint positions (rad) and velocities (rad/s) as the encoders report them now."""
+
+
+class KinematicPlant:
+    """A plant that is exactly where it was commanded, plus ``disturbance`` (rad per joint)."""
+
+    def __init__(self, initial_positions: Sequence[float]) -> None:
+        self._positions = np.asarray(initial_positions, dtype=float).copy()
+        self._velocities = np.zeros_like(self._positions)
+        self.disturbance = np.zeros_like(self._positions)
+
+    def command(self, positions: np.ndarray, velocities: np.ndarray) -> None:
+        self._positions = np.asarray(positions, dtype=float).copy()
+        self._velocities = np.asarray(velocities, dtype=float).copy()
+
+    def measured(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._positions + self.disturbance, self._velocities.copy()
 
 
 @dataclass(frozen=True)
@@ -83,33 +112,42 @@ class ControllerStep:
 
 
 class ScaledController:
-    """One goal at a time; all times are wall-clock seconds passed in by the caller."""
+    """One goal at a time over ``plant``; all times are wall-clock seconds passed in by the
+    caller. ``initial_positions`` (rad) is where the controller holds before the first goal."""
 
     def __init__(self, joint_names: Sequence[str], initial_positions: Sequence[float],
-                 defaults: ControllerDefaults = ControllerDefaults()):
+                 defaults: ControllerDefaults = ControllerDefaults(),
+                 plant: JointPlant | None = None):
         self.joint_names = tuple(joint_names)
         self.defaults = defaults
         self._hold = np.asarray(initial_positions, dtype=float)
         if self._hold.shape != (len(self.joint_names),):
             raise ValueError(f"initial_positions needs {len(self.joint_names)} values")
+        self.plant: JointPlant = plant if plant is not None else KinematicPlant(self._hold)
         self._trajectory: SampledTrajectory | None = None
         self._tolerances: GoalTolerances | None = None
         self._time = ScaledTime()
         self._reached_end_at: float | None = None
-        self.disturbance = np.zeros(len(self.joint_names))
 
     @property
     def active(self) -> bool:
         return self._trajectory is not None
 
     def measured(self) -> np.ndarray:
-        """Joints now (rad), as the encoders would report them."""
-        return self._desired_now() + self.disturbance
+        """Joints now (rad), as the plant's encoders report them."""
+        return self.plant.measured()[0]
 
     def _desired_now(self) -> np.ndarray:
         if self._trajectory is None:
             return self._hold.copy()
         return self._trajectory.sample(self._time.elapsed)[0]
+
+    def reset(self, positions: Sequence[float]) -> MotionResult | None:
+        """Hold at ``positions`` (rad) from now, as after a robot that was moved by hand
+        (the MuJoCo world reset); a running goal ends ABORTED and is returned."""
+        result = self.abort("the arm was reset") if self._trajectory is not None else None
+        self._hold = np.asarray(positions, dtype=float).copy()
+        return result
 
     def validate(self, trajectory: SampledTrajectory) -> SampledTrajectory:
         """The trajectory reordered to the controller's joints; raises TrajectoryRejected."""
@@ -149,15 +187,18 @@ class ScaledController:
         return self._finish(MotionOutcome.ABORTED, message)
 
     def step(self, now: float, scaling: float) -> ControllerStep:
-        """Advance to wall time ``now`` at speed ``scaling`` (0..1) and check the tolerances."""
+        """Advance to wall time ``now`` at speed ``scaling`` (0..1), command the plant and
+        check the tolerances against what it measures."""
         if self._trajectory is None:
             desired = self._hold.copy()
-            return ControllerStep(desired + self.disturbance, np.zeros_like(desired), desired,
-                                  None)
+            self.plant.command(desired, np.zeros_like(desired))
+            positions, velocities = self.plant.measured()
+            return ControllerStep(positions, velocities, desired, None)
         trajectory, tolerances = self._trajectory, self._tolerances
         elapsed = self._time.advance(now, scaling)
         desired, velocity = trajectory.sample(elapsed)
-        measured = desired + self.disturbance
+        self.plant.command(desired, velocity * scaling)
+        measured, measured_velocity = self.plant.measured()
         result = None
         error = np.abs(measured - desired)
         if elapsed < trajectory.duration:
@@ -174,7 +215,7 @@ class ScaledController:
                     now - self._reached_end_at > tolerances.goal_time_s:
                 result = self._finish(MotionOutcome.GOAL_TOLERANCE_VIOLATED,
                                       self._violation(final_error, tolerances.goal, "goal"))
-        return ControllerStep(measured, velocity * scaling, desired, elapsed, result)
+        return ControllerStep(measured, measured_velocity, desired, elapsed, result)
 
     def _violation(self, error: np.ndarray, bound: np.ndarray, what: str) -> str:
         joint = int(np.argmax(error - bound))
