@@ -22,11 +22,13 @@ Modules:
 - :mod:`.outcomes` — How a hand motion ended, overall and per finger: the typed results of
   ``InspireHand``.
 - :mod:`.protocol` — Inspire RH56 serial frame codec (docs/design.md section 6).
+- :mod:`.register_bank` — The Inspire register bank behind a simulated hand's wire servers
+  (addressing, storage; the fingers behind it are a subclass's).
 - :mod:`.registers` — Inspire RH56 register map (docs/design.md section 6) and the names of
   status and error codes.
 - :mod:`.serial_transport` — RS485 serial transport for the Inspire byte protocol (pyserial,
   8N1).
-- :mod:`.sim_modbus` — Serves a :class:`VirtualHand` as a Modbus TCP server (pymodbus) on
+- :mod:`.sim_modbus` — Serves a register bank as a Modbus TCP server (pymodbus) on
   127.0.0.1 only.
 - :mod:`.sim_serial` — Serves a :class:`VirtualHand` over a pseudo-terminal with the Inspire
   byte protocol.

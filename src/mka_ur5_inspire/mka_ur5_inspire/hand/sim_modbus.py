@@ -1,4 +1,5 @@
-"""Serves a :class:`VirtualHand` as a Modbus TCP server (pymodbus) on 127.0.0.1 only.
+"""Serves a hand's register bank (a :class:`~.simulator.VirtualHand`, or any
+:class:`~.register_bank.RegisterBank`) as a Modbus TCP server (pymodbus) on 127.0.0.1 only.
 
 Holding registers start at the serial byte addresses (see ``modbus_transport``).
 Faults: ``delay`` and ``exception`` per request from the :class:`FaultInjector`, and
@@ -15,7 +16,8 @@ from pymodbus.server import ModbusTcpServer
 from pymodbus.simulator import DataType, SimData, SimDevice
 
 from .registers import REGISTERS
-from .simulator import FaultInjector, VirtualHand
+from .register_bank import RegisterBank
+from .simulator import FaultInjector
 
 LOOPBACK = "127.0.0.1"
 READ_CODES = (3, 4)
@@ -29,16 +31,17 @@ def free_loopback_port() -> int:
 
 
 class ModbusHandServer:
-    """A pymodbus TCP server thread for one virtual hand, bound to 127.0.0.1:``port``."""
+    """A pymodbus TCP server thread for one hand's register bank, bound to
+    127.0.0.1:``port`` (0 = a free port, then in :attr:`port`)."""
 
-    def __init__(self, hand: VirtualHand, faults: FaultInjector | None = None, port: int = 0,
+    def __init__(self, hand: RegisterBank, faults: FaultInjector | None = None, port: int = 0,
                  start_timeout_s: float = 5.0) -> None:
         self.hand = hand
         self.faults = faults or FaultInjector()
         self.port = port or free_loopback_port()
         self._start_timeout_s = start_timeout_s
         self._device = SimDevice(
-            id=hand.config.hand_id,
+            id=hand.hand_id,
             simdata=[SimData(r.address, count=r.nwords, values=0, datatype=DataType.REGISTERS,
                              readonly=not r.writable) for r in REGISTERS.values()],
             action=self._action)

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 from . import registers as regs
-from .protocol import ACK_OK, CMD_READ, CMD_WRITE, Frame, encode_reply, pack_values, unpack_values
-from .registers import ACTUATOR_COUNT, REGISTERS, VALUE_HOLD, Register
+from .register_bank import RegisterBank
+from .registers import ACTUATOR_COUNT, VALUE_HOLD, Register
 
 NO_POSITION = -1
 MAX_STEPS = 20000
@@ -123,64 +123,16 @@ class FaultInjector:
             self.disconnected = False
 
 
-class VirtualHand:
-    """Register bank and finger physics of one simulated hand (thread-safe)."""
+class VirtualHand(RegisterBank):
+    """Register bank (:class:`~.register_bank.RegisterBank`) and finger physics of one
+    simulated hand (thread-safe)."""
 
     def __init__(self, config: SimConfig | None = None, clock: Callable[[], float] = time.monotonic) -> None:
         self.config = config or SimConfig()
+        super().__init__(self.config.hand_id)
         self._clock = clock
-        self._lock = threading.Lock()
         self._last = clock()
         self._fingers = [_Finger(angle=float(a), target=int(a)) for a in self.config.initial_angles]
-        self._stored: dict[str, bytes] = {r.name: bytes(r.nbytes) for r in REGISTERS.values()}
-        self._stored["HAND_ID"] = bytes((self.config.hand_id,))
-        self.requests = 0
-
-    # --- protocol entry points -------------------------------------------------------
-    def handle_frame(self, frame: Frame) -> bytes | None:
-        """Reply bytes to a serial request frame, ``None`` when not addressed to this hand
-        or the address is not a register."""
-        if frame.hand_id != self.config.hand_id:
-            return None
-        self.requests += 1
-        if frame.cmd == CMD_READ:
-            data = self.read_bytes(frame.address, frame.data[0]) if len(frame.data) == 1 else None
-            return None if data is None else encode_reply(frame.hand_id, CMD_READ, frame.address, data)
-        ack = ACK_OK if self.write_bytes(frame.address, frame.data) else 0
-        return encode_reply(frame.hand_id, CMD_WRITE, frame.address, bytes((ack,)))
-
-    def read_bytes(self, address: int, nbytes: int) -> bytes | None:
-        """``nbytes`` at byte ``address`` (inside one register block), ``None`` otherwise."""
-        located = _locate(address, nbytes, byte_addressing=True)
-        if located is None:
-            return None
-        register, offset = located
-        return self._block(register)[offset:offset + nbytes]
-
-    def write_bytes(self, address: int, data: bytes) -> bool:
-        """Write at byte ``address``; ``False`` for read-only or unknown addresses."""
-        located = _locate(address, len(data), byte_addressing=True)
-        if located is None or not located[0].writable:
-            return False
-        return self._write(located[0], located[1], bytes(data))
-
-    def read_words(self, address: int, count: int) -> list[int] | None:
-        """Modbus view: ``count`` 16-bit registers at register ``address``."""
-        located = _locate(address, count, byte_addressing=False)
-        if located is None:
-            return None
-        register, offset = located
-        block = self._block(register) + b"\x00"
-        return [block[i] | (block[i + 1] << 8) for i in range(offset, offset + 2 * count, 2)]
-
-    def write_words(self, address: int, words: Sequence[int]) -> bool:
-        """Modbus view: write 16-bit registers at register ``address``."""
-        located = _locate(address, len(words), byte_addressing=False)
-        if located is None or not located[0].writable:
-            return False
-        register, offset = located
-        data = b"".join(int(w & 0xFFFF).to_bytes(2, "little") for w in words)
-        return self._write(register, offset, data[:register.nbytes - offset])
 
     # --- introspection for tests and benchmarks ---------------------------------------
     def angles(self) -> tuple[float, ...]:
@@ -201,14 +153,9 @@ class VirtualHand:
             self._advance()
             self.config.jam_positions = tuple(int(p) for p in positions)
 
-    # --- internals --------------------------------------------------------------------
-    def _block(self, register: Register) -> bytes:
-        with self._lock:
-            self._advance()
-            return self._current_bytes(register)
-
-    def _current_bytes(self, register: Register) -> bytes:
-        """The register's bytes now: live state for measured and set-point registers."""
+    # --- register bank hooks ----------------------------------------------------------
+    def _live_values(self, register: Register) -> list[int] | None:
+        """Live state for measured and set-point registers."""
         fingers, stiffness = self._fingers, self.config.contact_stiffness
         live = {
             "ANGLE_ACT": lambda: [round(f.angle) for f in fingers],
@@ -222,42 +169,34 @@ class VirtualHand:
             "SPEED_SET": lambda: [f.speed for f in fingers],
             "FORCE_SET": lambda: [f.force_limit for f in fingers],
         }
-        if register.name in live:
-            return pack_values(live[register.name](), register.width, register.signed)
-        return self._stored[register.name]
+        return live[register.name]() if register.name in live else None
 
-    def _write(self, register: Register, offset: int, data: bytes) -> bool:
-        with self._lock:
-            self._advance()
-            block = bytearray(self._current_bytes(register))
-            block[offset:offset + len(data)] = data
-            values = unpack_values(bytes(block), register.width, register.signed)
-            fingers = self._fingers
-            if register.name in ("ANGLE_SET", "POS_SET"):
-                for finger, value in zip(fingers, values):
-                    if value != VALUE_HOLD and 0 <= value <= 1000:
-                        finger.target = value
-                        finger.blocked_s = 0.0
-                        if finger.status in (regs.STATUS_STALL, regs.STATUS_FORCE_REACHED,
-                                             regs.STATUS_POSITION_REACHED):
-                            finger.status = regs.STATUS_GRASPING
-            elif register.name == "SPEED_SET":
-                for finger, value in zip(fingers, values):
-                    if value != VALUE_HOLD:
-                        finger.speed = max(0, min(1000, value))
-            elif register.name == "FORCE_SET":
-                for finger, value in zip(fingers, values):
-                    if value != VALUE_HOLD:
-                        finger.force_limit = max(0, min(1000, value))
-            elif register.name == "CLEAR_ERROR" and values[0]:
-                for finger in fingers:
-                    finger.error = 0
+    def _apply(self, register: Register, values: tuple[int, ...]) -> bool:
+        fingers = self._fingers
+        if register.name in ("ANGLE_SET", "POS_SET"):
+            for finger, value in zip(fingers, values):
+                if value != VALUE_HOLD and 0 <= value <= 1000:
+                    finger.target = value
                     finger.blocked_s = 0.0
-                    if finger.status == regs.STATUS_STALL:
-                        finger.status = regs.STATUS_POSITION_REACHED
-                return True
-            self._stored[register.name] = bytes(block)
-            return True
+                    if finger.status in (regs.STATUS_STALL, regs.STATUS_FORCE_REACHED,
+                                         regs.STATUS_POSITION_REACHED):
+                        finger.status = regs.STATUS_GRASPING
+        elif register.name == "SPEED_SET":
+            for finger, value in zip(fingers, values):
+                if value != VALUE_HOLD:
+                    finger.speed = max(0, min(1000, value))
+        elif register.name == "FORCE_SET":
+            for finger, value in zip(fingers, values):
+                if value != VALUE_HOLD:
+                    finger.force_limit = max(0, min(1000, value))
+        elif register.name == "CLEAR_ERROR" and values[0]:
+            for finger in fingers:
+                finger.error = 0
+                finger.blocked_s = 0.0
+                if finger.status == regs.STATUS_STALL:
+                    finger.status = regs.STATUS_POSITION_REACHED
+            return False
+        return True
 
     def _advance(self) -> None:
         now = self._clock()
@@ -301,14 +240,3 @@ class VirtualHand:
         stops = [finger.target] + [p for p in (contact, jam) if p != NO_POSITION and p < finger.angle]
         finger.angle = max(float(max(stops)), finger.angle - travel)
         finger.status = regs.STATUS_POSITION_REACHED if finger.angle <= finger.target else regs.STATUS_GRASPING
-
-
-def _locate(address: int, size: int, byte_addressing: bool) -> tuple[Register, int] | None:
-    """Register containing ``size`` bytes (serial) or words (Modbus) at ``address``, and the
-    byte offset into it."""
-    for register in REGISTERS.values():
-        extent = register.nbytes if byte_addressing else register.nwords
-        if register.address <= address and address + size <= register.address + extent and size > 0:
-            offset = address - register.address
-            return register, offset if byte_addressing else 2 * offset
-    return None

@@ -3,6 +3,8 @@ driver backend.
 
 Modules:
 
+- :mod:`.controller_server` — The UR driver's interface (FollowJointTrajectory server,
+  joint states, speed scaling, program state) over a scaled controller and any plant.
 - :mod:`.follow_joint_trajectory` — ``control_msgs/action/FollowJointTrajectory`` messages
   <-> arm core types.
 - :mod:`.messages` — Conversions between the arm core types and trajectory_msgs /
