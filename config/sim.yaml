@@ -55,3 +55,41 @@ mka_sim_eval:
       min_lift_m: 0.05                # tool's centre of mass at least this above rest during the hold
       max_slip_m: 0.02                # largest drop in the hand during the hold
       contact_fraction: 0.9           # share of hold samples with the functional finger on the functional part
+
+# The MuJoCo cell behind the real cell's interfaces (ros2 run mka_sim sim_cell): the UR
+# driver's action interface over the simulated arm, the Inspire hand over Modbus TCP on
+# 127.0.0.1, the tools where a recording placed them, and the judgement of each attempt
+# by the fgs settings of mka_sim_eval above (docs/sim.md).
+sim_cell_node:
+  ros__parameters:
+    recording: ""                 # mka-sim-record rosbag2 folder (its ground_truth.json); the demo's is set in cell_demo.yaml
+    frame_index: 0                # run-time input: the placement (recorded frame) to reset the world to
+    task: ""                      # run-time input: the task whose attempt is judged ("" = none)
+    eval_config: sim.yaml         # its mka_sim_eval section: fgs, sample_period_s, min_contact_force_n, scene
+    grasp_file: grasp.yaml        # grasp_node's file: its gesture table names the functional finger
+    hand_tcp_port: 50600          # Modbus TCP port of the hand on 127.0.0.1 (0 = a free port)
+    max_catch_up_s: 0.05          # most simulated time one control cycle steps (s)
+    initial_positions: [-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724]  # rad, after every reset
+    settle_s: 0.5                 # simulated time the placed tools settle in a reset
+    control_period_s: 0.008       # hand set-point and judge sampling step (simulated s)
+    # the UR driver's interface, as fake_arm_node serves it (config/fake_arm.yaml)
+    action_name: /scaled_joint_trajectory_controller/follow_joint_trajectory
+    joint_states_topic: /joint_states
+    speed_scaling_topic: /speed_scaling_state_broadcaster/speed_scaling
+    program_running_topic: /io_and_status_controller/robot_program_running
+    publish_rate_hz: 125.0        # control cycle and /joint_states
+    status_rate_hz: 25.0          # speed scaling and action feedback
+    start_tolerance: 0.05         # rad, first point vs measured joints; farther: goal rejected
+    path_tolerance: 0.2           # rad, where a goal gives 0
+    goal_tolerance: 0.1           # rad, where a goal gives 0
+    goal_time_tolerance_s: 0.0    # s, where a goal gives 0 (0 = no limit)
+    speed_scaling: 1.0            # run-time input: the pendant's speed slider, 0..1
+    robot_program_running: true   # run-time input: false = External Control stopped
+    hand:                         # the simulated Inspire's registers (docs/sim.md)
+      hand_id: 1
+      max_rate: 2000.0            # set-point speed at SPEED_SET 1000, units/s
+      units_per_newton: 100.0     # FORCE_ACT units per newton of contact force
+      reached_tolerance: 15       # units: |ANGLE_ACT - ANGLE_SET| within this = position reached
+      blocked_torque_fraction: 0.95  # a closing finger at this share of its servo torque ...
+      blocked_velocity: 0.2       # ... and slower than this (rad/s) is blocked: force reached
+      temperature_c: 35

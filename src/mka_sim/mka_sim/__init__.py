@@ -29,19 +29,28 @@ Modules:
   unit mapping.
 - :mod:`.hand_port` — The simulated hand behind the grasp sequence's hand port (``open`` /
   ``close_to``).
+- :mod:`.hand_bank` — The Inspire register bank with the MuJoCo cell's hand behind it.
 - :mod:`.held_pose` — The hand holding a tool in a task's working grasp, posed kinematically
   (no physics).
+- :mod:`.hold_judge` — The judgement of one grasp attempt in the running MuJoCo cell, by
+  the closed loop's metrics.
 - :mod:`.keypoint_source` — Where the closed loop gets its 3 keypoints: ground truth
   (oracle) or a CMKA checkpoint.
 - :mod:`.physics` — Physics state of the cell: arm joints, hand commands, tool poses,
   contacts, stepping.
 - :mod:`.placement` — Random tool placements on the table (seeded, so recordings are
   reproducible).
+- :mod:`.recorded_placements` — The tool placements of a recording made by
+  ``mka-sim-record``, frame by frame.
 - :mod:`.record` — ``mka-sim-record``: render randomised tool scenes into a rosbag2
   recording + GT sidecar.
 - :mod:`.scene` — Assemble the simulated cell as a MuJoCo model.
+- :mod:`.sim_cell_node` — sim_cell_node: the MuJoCo cell behind the real cell's interfaces
+  (the only module importing ``rclpy``).
 - :mod:`.sim_fah` — ``mka-sim-fah``: render an FAH-layout dataset of the simulated cell's
   tools and tasks.
+- :mod:`.sim_world` — One MuJoCo cell that stands in for the real one: arm servos, hand
+  registers, tools, judge.
 - :mod:`.spec_tools` — Small conversions used while authoring MuJoCo specs (rotations,
   frames).
 - :mod:`.surface` — Points on the tools' surfaces: distances, nearest surface points and
@@ -53,5 +62,5 @@ Modules:
 - :mod:`.visibility` — ``mka-sim-visibility``: how often the cell camera sees each task's
   contact keypoints.
 
-None of them imports ``rclpy``.
+None of them but :mod:`.sim_cell_node` imports ``rclpy``.
 """

@@ -38,8 +38,8 @@ from mka_grasp.wrist_target import wrist_targets
 from mka_ur5_inspire.arm.ik import IkError
 from mka_ur5_inspire.arm.trajectory_checks import TrajectoryRejected
 from .cell_config import approach_config
-from .closed_loop import ClosedLoop, finger_geoms, load_closed_loop_config
-from .hand import TIP_SITES
+from .closed_loop import ClosedLoop, load_closed_loop_config
+from .hand import TIP_SITES, finger_geoms
 from .keypoint_source import OracleKeypoints
 from .surface import finger_contact, nearest_surface_point, tool_geoms
 from .tools import CONTACT_KEYS, find_task, part_geom_name

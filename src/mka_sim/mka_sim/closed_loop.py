@@ -34,8 +34,8 @@ from .cell_config import CellFiles, arm_planner, kgt_planner, sequence_config
 from .camera import RgbdRenderer
 from .grasp_metrics import (FgsConfig, HoldSample, contact_consistency,
                             functional_grasp_success)
-from .hand import TIP_SITES
 from .hand_port import HandPortConfig, MujocoHandPort
+from .hold_judge import JudgeTarget, hold_sample
 from .keypoint_source import KeypointSource
 from .physics import CellPhysics
 from .placement import PlacementConfig, sample_tool_poses
@@ -121,13 +121,6 @@ class SimulatedClock:
     def __call__(self) -> float:
         self.backend.advance(self.tick_s)
         return self.backend.physics.time
-
-
-def finger_geoms(finger: str) -> tuple[str, str]:
-    """The phalanx geoms of ``finger`` (``index``, ``thumb``, ...)."""
-    if finger not in TIP_SITES:
-        raise ValueError(f"unknown finger {finger!r}; fingers: {sorted(TIP_SITES)}")
-    return f"{finger}_proximal_geom", f"{finger}_distal_geom"
 
 
 class ClosedLoop:
@@ -258,16 +251,15 @@ class ClosedLoop:
         ``rest_com_z`` (m) and whether the normal force between the functional finger's
         phalanges and the geom named exactly ``functional_geom`` exceeds
         ``min_contact_force_n``."""
-        physics, c = backend.physics, self.config
-        geoms = finger_geoms(finger)
+        c = self.config
+        target = JudgeTarget("", tool, functional_geom, finger)
         samples = []
         steps = int(round(c.fgs.hold_s / c.sample_period_s))
         for index in range(steps + 1):
             if index:
                 backend.advance(c.sample_period_s)
-            force = sum(physics.contact_force(g, functional_geom) for g in geoms)
-            samples.append(HoldSample(physics.time, physics.data.body(tool).xipos[2] - rest_com_z,
-                                      force > c.min_contact_force_n))
+            samples.append(hold_sample(backend.physics, target, rest_com_z,
+                                       c.min_contact_force_n))
         return samples
 
 

@@ -46,13 +46,16 @@ class FgsConfig:
 
 @dataclass(frozen=True)
 class FgsResult:
-    """``success`` and, when it failed, ``reason`` (the first criterion that failed)."""
+    """``success`` and, when it failed, ``reason`` (the first criterion that failed);
+    ``held_s``, ``min_lift_m``, ``contact_fraction`` and ``slip_m`` (highest lift minus
+    the last, m) are the figures the criteria compare."""
 
     success: bool
     reason: str
     held_s: float
     min_lift_m: float
     contact_fraction: float
+    slip_m: float = 0.0
 
 
 def functional_grasp_success(samples: Sequence[HoldSample], config: FgsConfig = FgsConfig()
@@ -67,7 +70,7 @@ def functional_grasp_success(samples: Sequence[HoldSample], config: FgsConfig = 
     slip = float(lifts.max() - lifts[-1])
 
     def result(reason: str) -> FgsResult:
-        return FgsResult(not reason, reason, held_s, lowest, contact)
+        return FgsResult(not reason, reason, held_s, lowest, contact, slip)
 
     if held_s < config.hold_s - 1e-9:
         return result(f"held {held_s:.2f} s < {config.hold_s} s")

@@ -10,7 +10,8 @@ through an equality constraint (the real hand's linkage); one position actuator 
 Inspire actuator, in the real register order.
 
 Units: the real hand takes 0..1000 per actuator (1000 open, 0 closed);
-:func:`units_to_angles` maps them to proximal joint angles (rad).
+:func:`units_to_angles` maps them to proximal joint angles (rad), :func:`angles_to_units`
+back.
 """
 from __future__ import annotations
 
@@ -81,10 +82,32 @@ def units_to_angles(units: Mapping[str, float] | Sequence[float],
     if values.shape != (len(HAND_ACTUATORS),) or np.any((values < 0) | (values > HAND_OPEN)):
         raise ValueError(f"hand command needs {len(HAND_ACTUATORS)} values in 0..{HAND_OPEN}, "
                          f"got {values.tolist()}")
-    closed = 1.0 - values / HAND_OPEN
-    full = np.array([geometry.finger_close] * 4 + [geometry.thumb_close,
+    return (1.0 - values / HAND_OPEN) * full_close_angles(geometry)
+
+
+def finger_geoms(finger: str) -> tuple[str, str]:
+    """The phalanx geoms of ``finger`` (``index``, ``thumb``, ...)."""
+    if finger not in TIP_SITES:
+        raise ValueError(f"unknown finger {finger!r}; fingers: {sorted(TIP_SITES)}")
+    return f"{finger}_proximal_geom", f"{finger}_distal_geom"
+
+
+ACTUATOR_FINGERS = {"little": "little", "ring": "ring", "middle": "middle", "index": "index",
+                    "thumb_bend": "thumb", "thumb_rotation": "thumb"}
+"""The finger each Inspire actuator moves (both thumb actuators move the thumb)."""
+
+
+def full_close_angles(geometry: HandGeometry = HandGeometry()) -> np.ndarray:
+    """Actuator joint angles at 0 units (fully closed), rad, ``HAND_ACTUATORS`` order."""
+    return np.array([geometry.finger_close] * 4 + [geometry.thumb_close,
                                                    geometry.thumb_rotation_range])
-    return closed * full
+
+
+def angles_to_units(angles: Sequence[float], geometry: HandGeometry = HandGeometry()) -> np.ndarray:
+    """Actuator joint angles (rad, ``HAND_ACTUATORS`` order) -> Inspire units (0..1000,
+    1000 open), the inverse of :func:`units_to_angles`, clipped to 0..1000."""
+    closed = np.asarray(angles, dtype=float) / full_close_angles(geometry)
+    return np.clip(HAND_OPEN * (1.0 - closed), 0.0, HAND_OPEN)
 
 
 def _add_phalanges(spec: mujoco.MjSpec, root: mujoco.MjsBody, name: str, tip: np.ndarray,

@@ -106,3 +106,13 @@ class CellPhysics:
             mujoco.mj_contactForce(self.model, self.data, index, wrench)
             total += abs(wrench[0])
         return total
+
+    def normal_force_on(self, geom_ids: frozenset[int]) -> float:
+        """Total normal force (N) of the contacts that involve any geom in ``geom_ids``."""
+        total, wrench = 0.0, np.zeros(6)
+        for index in range(self.data.ncon):
+            contact = self.data.contact[index]
+            if contact.geom1 in geom_ids or contact.geom2 in geom_ids:
+                mujoco.mj_contactForce(self.model, self.data, index, wrench)
+                total += abs(wrench[0])
+        return total

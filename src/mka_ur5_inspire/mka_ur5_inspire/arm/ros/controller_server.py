@@ -102,13 +102,18 @@ class ControllerServer:
 
     ``refuse_goals``: returns why goals are refused now (a replaying fake arm), or None.
     ``on_goal_event``: see :data:`GoalListener`. Both are called under ``lock``.
+    ``clock``: the controller's time in seconds — wall time for fake_arm_node, the
+    simulated time for the MuJoCo cell (a slow simulation then slows its trajectories
+    down instead of falling behind them); :meth:`cycle` is given the same clock's time.
     """
 
     def __init__(self, node: Node, config: ControllerServerConfig, controller: ScaledController,
                  diagnostics: DiagnosticsReporter, lock: threading.RLock,
                  refuse_goals: Callable[[], str | None] = lambda: None,
-                 on_goal_event: GoalListener = lambda event, values: None) -> None:
+                 on_goal_event: GoalListener = lambda event, values: None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.node, self.config, self.controller = node, config, controller
+        self._clock = clock
         self.diagnostics, self.lock = diagnostics, lock
         self._refuse_goals, self._on_goal_event = refuse_goals, on_goal_event
         self.joint_names = controller.joint_names
@@ -221,7 +226,7 @@ class ControllerServer:
             self._begin(handle)
             self._finish(MotionResult(MotionOutcome.INVALID_GOAL, str(error)))
             return
-        self.controller.start(trajectory, tolerances, time.monotonic())
+        self.controller.start(trajectory, tolerances, self._clock())
         self._begin(handle)
         values = {"goal": self._running.goal_id, "points": len(trajectory.times),
                   "duration_s": round(trajectory.duration, 3),
@@ -270,7 +275,7 @@ class ControllerServer:
 
     def cycle(self, now: float, joints_override: tuple[np.ndarray, np.ndarray] | None = None
               ) -> ControllerStep:
-        """One control cycle at wall time ``now`` (s): cancel requests, the controller step,
+        """One control cycle at time ``now`` (s, the ``clock``'s): cancel requests, the controller step,
         feedback and speed scaling every ``status_rate_hz``, and the joint state — the
         measured one, or ``joints_override`` (positions, velocities; a replayed recording).
         Call under ``lock``."""
