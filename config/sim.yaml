@@ -56,7 +56,7 @@ mka_sim_eval:
       max_slip_m: 0.02                # largest drop in the hand during the hold
       contact_fraction: 0.9           # share of hold samples with the functional finger on the functional part
 
-# The MuJoCo cell behind the real cell's interfaces (ros2 run mka_sim sim_cell): the UR
+# The MuJoCo cell behind the real cell's interfaces (ros2 run mka_sim sim_cell_node): the UR
 # driver's action interface over the simulated arm, the Inspire hand over Modbus TCP on
 # 127.0.0.1, the tools where a recording placed them, and the judgement of each attempt
 # by the fgs settings of mka_sim_eval above (docs/sim.md).

@@ -26,7 +26,7 @@ setup(
             "mka-sim-calibrate = mka_sim.calibrate:main",
             "mka-sim-fah = mka_sim.sim_fah:main",
             "mka-sim-visibility = mka_sim.visibility:main",
-            "sim_cell = mka_sim.sim_cell_node:main",
+            "sim_cell_node = mka_sim.sim_cell_node:main",
         ],
         "mka_ur5_inspire.arm_backends": [
             "mujoco = mka_sim.backend:MujocoBackend",

@@ -23,6 +23,7 @@ def _nodes():
     from mka_ur5_inspire.driver_node import DriverNode
     from mka_ur5_inspire.fake_arm_node import FakeArmNode
     from mka_ur5_inspire.hand_node import HandNode
+    from mka_sim.sim_cell_node import SimCellNode
 
     return [
         (KeypointNode, {"checkpoint": str(CHECKPOINT)}),
@@ -30,6 +31,9 @@ def _nodes():
         (DriverNode, {"backend": "sim", "hand.enabled": True, "hand.transport": "sim"}),
         (FakeArmNode, {"publish_rate_hz": 5.0}),
         (HandNode, {"transport": "sim", "state_rate_hz": 2.0}),
+        (SimCellNode, {"recording": str(BAG), "hand_tcp_port": 0, "publish_rate_hz": 25.0,
+                       "action_name": "/liveness_sim/follow_joint_trajectory",
+                       "joint_states_topic": "/liveness_sim/joint_states"}),
         # a finished, unlooped replay: the node has nothing left to do
         (FakeCameraNode, {"bag_path": str(BAG), "loop": False, "rate": 100.0,
                           "diagnostics_period_s": 100.0}),

@@ -37,6 +37,8 @@ def _nodes() -> list[tuple[str, str, str, list[dict]]]:
         ("driver_node", "mka_ur5_inspire.driver_node:DriverNode", "driver.yaml",
          [{"hand.transport": "sim"}, {"hand.transport": "sim", "backend": "rtde"}]),
         ("fake_arm_node", "mka_ur5_inspire.fake_arm_node:FakeArmNode", "fake_arm.yaml", [{}]),
+        ("sim_cell_node", "mka_sim.sim_cell_node:SimCellNode", "sim.yaml",
+         [{"recording": str(REPO / "tests/fixtures/recordings/demo"), "hand_tcp_port": 0}]),
         ("hand_node", "mka_ur5_inspire.hand_node:HandNode", "hand.yaml", [{"transport": "sim"}]),
         ("cell", "mka_bringup.cell:CellSupervisor", "cell.yaml", [{}]),
     ]

@@ -1,4 +1,4 @@
-"""sim_cell_node: the MuJoCo cell behind the real cell's interfaces (``ros2 run mka_sim sim_cell``).
+"""sim_cell_node: the MuJoCo cell behind the real cell's interfaces (``ros2 run mka_sim sim_cell_node``).
 
 Like URSim for the UR driver: driver_node runs unchanged against it, as on hardware.
 
