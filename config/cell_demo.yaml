@@ -1,6 +1,8 @@
 # Overrides for the demo on the bundled recording (scripts/demo.sh). Loaded by the cell
-# without --real only: the fake arm stands in for the UR driver and the hand is the
-# byte-level virtual Inspire hand, so nothing here talks to hardware.
+# without --real only: the MuJoCo cell (sim_cell_node, cell.world: mujoco) stands in for the
+# UR driver and the Inspire hand (driver_node's hand then talks Modbus to it), or with
+# --world fake_arm fake_arm_node and the byte-level virtual hand below; nothing here talks
+# to hardware.
 #
 # DEMO ONLY — keypoint_node uses models/cmka_sim_cell.pt: CMKA trained on FAH-layout
 # images rendered from this MuJoCo cell, with a small random-init backbone (no DINOv2

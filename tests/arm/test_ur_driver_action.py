@@ -229,6 +229,26 @@ def test_leaving_the_path_tolerance_aborts_and_the_arm_holds(planner):
         assert_holds_short_of(cell, leg)
 
 
+def test_a_failed_goal_after_a_successful_one_leaves_the_client_running(planner):
+    """Regression: the backend logged both results from one call site with two severities,
+    which rclpy refuses by raising in the result callback; that killed the client node's
+    executor, so no later goal ever finished (the MuJoCo demo's next run timed out)."""
+    with ros_harness() as harness:
+        cell = Cell(harness)
+        cell.wait_ready()
+        cell.backend.execute(planner.segment(HOME, HOME + STEP))
+        assert cell.finished().result.succeeded
+        cell.backend.execute(planner.segment(HOME + STEP, HOME))
+        assert wait_for(lambda: (cell.backend.state().time_from_start_s or 0.0) > 0.2, 5.0)
+        cell.set(disturbance=[0.0, 0.0, 0.15, 0.0, 0.0, 0.0])  # path tolerance 0.1 rad
+        assert cell.finished().result.outcome is MotionOutcome.PATH_TOLERANCE_VIOLATED
+        cell.set(disturbance=[0.0] * 6)
+        time.sleep(0.3)  # joint states without the disturbance
+        here = cell.backend.state().positions
+        cell.backend.execute(planner.segment(here, HOME))
+        assert cell.finished().result.succeeded, "the client still handles results"
+
+
 def test_missing_the_goal_tolerance_after_the_goal_time_fails(planner):
     with ros_harness() as harness:
         cell = Cell(harness, RosUrDriverConfig(goal_time_tolerance_s=0.2))

@@ -112,6 +112,7 @@ def write_cell_config(folder: Path, recording: Path, seed: int, tasks: Sequence[
     config = {
         "cell": {"ros__parameters": {
             "params_files": NODE_FILES, "tasks": list(tasks), "enable_motion": enable_motion,
+            "world": "fake_arm",
             "task_timeout_s": 90.0, "startup_timeout_s": startup_timeout_s,
             "output_dir": str(folder / "out")}},
         "fake_camera_node": {"ros__parameters": camera},

@@ -231,7 +231,7 @@ def test_report_lists_every_run_with_its_frame_and_states_the_exit_status():
         "exit status 0 (every run completed or was refused by a shipped limit)")
     data = report_to_json(runs)
     assert [run["frame"] for run in data["runs"]] == [0, 0, 1]
-    assert data["counts"] == {"completed": 2, "planned": 0, "refused": 1, "failed": 0}
+    assert data["counts"] == {"completed": 2, "planned": 0, "refused": 1, "missed": 0, "failed": 0}
     assert data["exit_status"] == 0
 
 
@@ -252,3 +252,73 @@ def test_real_cell_loads_no_fake_or_demo_parameters():
     real = [path.name for path in params_files(config, real=True)]
     assert demo[-2:] == ["cell_demo.yaml", "cell.yaml"] and "fake_camera.yaml" in demo
     assert real == ["perception.yaml", "grasp.yaml", "driver.yaml", "cell.yaml"]
+
+
+JUDGED = {"lifted": "True", "held": "False", "pressed": "False", "fgs": "False",
+          "judgement_reason": "tool slipped 0.031 m in the hand (> 0.02 m)",
+          "min_lift_m": "0.061", "contact_fraction": "0.4"}
+
+
+def test_a_sequence_the_world_did_not_follow_is_missed_not_failed():
+    """In the MuJoCo cell an arm blocked by the tool ends the driver's sequence FAILED with
+    ``cause: physical``: the grasp missed, the software worked (exit status 0)."""
+    monitor = _monitor(frame=2)
+    _through_planning(monitor)
+    for phase in ("opening_hand", "preshaping_hand", "approaching_pregrasp"):
+        monitor.on_diagnostic("/driver_node", OK, f"{phase}: ...", {"phase": phase, **THIS})
+    monitor.on_diagnostic("/driver_node", ERROR, "failed: descending_to_grasp ended "
+                          "goal_tolerance_violated; disarmed",
+                          {"phase": "failed", "failed_in": "descending_to_grasp",
+                           "cause": "physical", **THIS})
+    outcome = monitor.outcome
+    assert outcome.result is RunResult.MISSED and outcome.moved
+    assert exit_status([outcome]) == 0
+    other = _monitor(frame=2)
+    _through_planning(other)
+    other.on_diagnostic("/driver_node", ERROR, "failed: joint states are stale",
+                        {"phase": "failed", "cause": "other", **THIS})
+    assert other.outcome.result is RunResult.FAILED and exit_status([other.outcome]) == 1
+
+
+def test_only_runs_that_commanded_a_motion_count_as_moved():
+    monitor = _monitor()
+    _through_planning(monitor)
+    monitor.on_diagnostic("/driver_node", OK, "opening_hand: ...", {"phase": "opening_hand", **THIS})
+    assert not monitor.outcome.moved, "opening an open hand commands nothing"
+    monitor.on_diagnostic("/driver_node", OK, "preshaping_hand: ...",
+                          {"phase": "preshaping_hand", **THIS})
+    assert monitor.outcome.moved
+
+
+def test_the_report_says_per_run_whether_the_tool_was_lifted_held_and_pressed():
+    from mka_bringup.cell_monitor import WorldJudgement
+
+    completed = _ended("Press Drill", 1, RunResult.COMPLETED).outcome
+    completed.judgement = WorldJudgement.from_values(JUDGED)
+    completed.overlay_file = "overlay_frame1_press_drill.png"
+    refused = _ended("Hold Drill", 1, RunResult.REFUSED).outcome
+    text = format_report([completed, refused], "base_link")
+    assert ("simulated cell     tool lifted yes, held no, functional part pressed no (lowest "
+            "lift 0.061 m, pressed in 40% of the hold): tool slipped 0.031 m") in text
+    assert "overlay            overlay_frame1_press_drill.png" in text
+    table = text.split("Runs:\n", 1)[1].splitlines()
+    assert table[0].split()[:6] == ["frame", "task", "result", "lifted", "held", "pressed"]
+    assert table[1].split()[3:7] == ["completed", "yes", "no", "no"]
+    assert table[2].split()[3:7] == ["refused", "-", "-", "-"]
+    assert ("simulated cell: of 1 runs that moved, 1 lifted the tool, 0 held it for the hold, "
+            "0 pressed the functional part, 0 functional grasps") in text
+    assert exit_status([completed, refused]) == 0, "not lifting is a result, not a failure"
+    data = report_to_json([completed, refused])
+    assert data["runs"][0]["judgement"] == {
+        "lifted": True, "held": False, "pressed": False, "fgs": False,
+        "reason": JUDGED["judgement_reason"], "min_lift_m": 0.061, "contact_fraction": 0.4}
+    assert data["runs"][1]["judgement"] is None and data["judged"].startswith("simulated cell")
+
+
+def test_a_malformed_judgement_is_refused():
+    from mka_bringup.cell_monitor import WorldJudgement
+
+    with pytest.raises(ValueError, match="lifted"):
+        WorldJudgement.from_values({**JUDGED, "lifted": "maybe"})
+    with pytest.raises(ValueError, match="min_lift_m"):
+        WorldJudgement.from_values({k: v for k, v in JUDGED.items() if k != "min_lift_m"})

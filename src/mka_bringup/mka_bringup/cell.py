@@ -1,23 +1,32 @@
 """cell: the whole MKA cell in one process (``ros2 run mka_bringup cell``).
 
-Composes fake_camera_node (bag replay) → keypoint_node → grasp_node → driver_node (+ the
-Inspire hand) → fake_arm_node in one process, each node spun by its own executor thread
-(:class:`NodeSpinners`), with every parameter from
-the YAML files named in ``config/cell.yaml``, then plays the scenario: wait for joint
-states, arm the driver if asked, and run every task on every frame of the recording in
-turn (``every_frame``): have fake_camera_node serve that one frame (its ``frame_index``
-parameter), wait until keypoint_node reports a complete frame pair stamped at or after
-the moment the camera started serving it (its ``newest_pair_stamp_ns`` diagnostic value;
-stamps, not sleeps), then send each task and follow it to its end
-(:class:`~mka_bringup.cell_monitor.TaskMonitor`). It prints a report and writes the
-report (text + JSON), one overlay PNG per run and a rosbag2 recording of every topic to
-the output folder. ``--real`` leaves out the fake camera and fake arm, so the same graph
-runs against the RealSense and the UR driver; it never arms the driver unless
-``--enable-motion`` is given. Ctrl-C shuts everything down cleanly.
+Composes fake_camera_node (bag replay) → keypoint_node → grasp_node → driver_node → the
+robot in one process, each node spun by its own executor thread (:class:`NodeSpinners`),
+with every parameter from the YAML files named in ``config/cell.yaml``. The robot is the
+``world``: ``mujoco`` (the default) is sim_cell_node, the MuJoCo cell placed as the
+recording was, whose UR driver interface and Modbus Inspire hand driver_node drives
+exactly as on hardware (``hand.transport: modbus`` on the sim's port); ``fake_arm`` is
+fake_arm_node with the byte-level virtual hand inside driver_node (fast, nothing to grasp).
+
+Then it plays the scenario: wait for joint states, arm the driver if asked, and run every
+task on every frame of the recording in turn (``every_frame``): have fake_camera_node serve
+that one frame (its ``frame_index`` parameter), wait until keypoint_node reports a complete
+frame pair stamped at or after the moment the camera started serving it (its
+``newest_pair_stamp_ns`` diagnostic value; stamps, not sleeps); before each task reset the
+MuJoCo world to that placement with that task (sim_cell_node's ``frame_index`` and
+``task``, set atomically); send the task and follow it to its end
+(:class:`~mka_bringup.cell_monitor.TaskMonitor`); after a run that moved the robot, wait
+for the simulated cell's judgement of the hold (lifted, held, functional part pressed).
+It prints a report and writes the report (text + JSON), one overlay PNG per run and a
+rosbag2 recording of every topic to the output folder. ``--real`` leaves out the fake
+camera and the simulated robot, so the same graph runs against the RealSense and the UR
+driver; it never arms the driver unless ``--enable-motion`` is given. Ctrl-C shuts
+everything down cleanly.
 """
 from __future__ import annotations
 
 import argparse
+import enum
 import json
 import sys
 import threading
@@ -36,7 +45,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
@@ -54,10 +63,18 @@ from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 from mka_ur5_inspire.arm.grasp_request import stamp_ns
 
-from .cell_monitor import TaskMonitor, TaskOutcome
+from .cell_monitor import RunResult, TaskMonitor, TaskOutcome, WorldJudgement
 from .cell_report import exit_status, format_report, report_to_json
 
 DEFAULT_CONFIG = "cell.yaml"
+LOOPBACK = "127.0.0.1"
+
+
+class World(str, enum.Enum):
+    """What stands behind driver_node without ``--real``."""
+
+    MUJOCO = "mujoco"      # sim_cell_node: the MuJoCo cell, driven over its real interfaces
+    FAKE_ARM = "fake_arm"  # fake_arm_node + the virtual hand in driver_node's process
 
 
 @dataclass
@@ -77,10 +94,14 @@ class CellConfig:
     overlay_timeout_s: how long to wait, after a run, for the overlay of its keypoints.
     output_dir: where the report, overlays and output recording go ("" = no files).
     record: write the rosbag2 recording of every topic.
+    world: ``mujoco`` or ``fake_arm`` (:class:`World`); ignored with ``--real``.
+    sim_node: sim_cell_node's name. judgement_timeout_s: how long to wait, after a run
+        that moved, for the simulated cell's judgement (its hold is ``fgs.hold_s`` of
+        config/sim.yaml, 10 s, from the robot's last command).
     """
 
     params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml",
-                           "fake_camera.yaml", "cell_demo.yaml")
+                           "fake_camera.yaml", "sim.yaml", "cell_demo.yaml")
     real_params_files: tuple = ("perception.yaml", "grasp.yaml", "driver.yaml")
     tasks: tuple = ("Press Drill", "Hold Drill")
     every_frame: bool = True
@@ -97,6 +118,9 @@ class CellConfig:
     grasp_node: str = "/grasp_node"
     planned_trajectory_topic: str = "/driver_node/planned_trajectory"
     base_frame: str = BASE_FRAME
+    world: str = World.MUJOCO.value
+    sim_node: str = "/sim_cell_node"
+    judgement_timeout_s: float = 30.0
 
 
 class CellInterrupted(Exception):
@@ -105,6 +129,10 @@ class CellInterrupted(Exception):
 
 class FrameNotServed(RuntimeError):
     """fake_camera_node refused or never confirmed serving a frame; the message says why."""
+
+
+class WorldNotReset(RuntimeError):
+    """sim_cell_node refused or never answered a reset; the message says why."""
 
 
 def wait_until(node: Node, condition, timeout_s: float, period_s: float = 0.05) -> bool:
@@ -120,7 +148,9 @@ def wait_until(node: Node, condition, timeout_s: float, period_s: float = 0.05) 
     return bool(condition())
 
 
-def _node_classes(real: bool) -> list[type]:
+def _node_classes(real: bool, world: World) -> list[type]:
+    """The nodes to build, in order: the simulated cell before driver_node, whose hand
+    connects to it when it is built."""
     from mka_perception.fake_camera_node import FakeCameraNode
     from mka_perception.keypoint_node import KeypointNode
     from mka_ur5_inspire.driver_node import DriverNode
@@ -129,7 +159,12 @@ def _node_classes(real: bool) -> list[type]:
     from mka_grasp.grasp_node import GraspNode
 
     core = [KeypointNode, GraspNode, DriverNode]
-    return core if real else [FakeCameraNode, *core, FakeArmNode]
+    if real:
+        return core
+    if world is World.MUJOCO:
+        from mka_sim.sim_cell_node import SimCellNode
+        return [FakeCameraNode, SimCellNode, *core]
+    return [FakeCameraNode, *core, FakeArmNode]
 
 
 class CellSupervisor(Node):
@@ -138,17 +173,22 @@ class CellSupervisor(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("cell", **kwargs)
         self.config = declare_config(self, CellConfig)
+        self.world = World(self.config.world)  # checked by cell_world() before any node
         self._lock = threading.Lock()
         self.monitor: Optional[TaskMonitor] = None
         self._overlays: dict[int, np.ndarray] = {}
         self.joint_states_seen = False
         self.camera_state: dict[str, str] = {}
         self.newest_pair_stamp_ns: Optional[int] = None
+        self.judgement_values: dict[str, str] = {}
         self._diagnostic_updates = RepeatFilter()
         self._task_pub = self.create_publisher(String, TASK_TOPIC, task_qos())
         self._enable = self.create_client(SetBool, f"{self.config.driver_node}/enable_motion")
         self._camera_parameters = self.create_client(
             SetParameters, f"{self.config.camera_node}/set_parameters")
+        self._sim_parameters = self.create_client(
+            SetParametersAtomically, f"{self.config.sim_node}/set_parameters_atomically") \
+            if self.world is World.MUJOCO else None
         sub = self.create_subscription
         sub(PoseArray, KEYPOINTS_TOPIC, self._on_keypoints, 10)
         sub(PoseStamped, WRIST_POSE_TOPIC, lambda m: self._on_pose("wrist", m), 10)
@@ -203,6 +243,8 @@ class CellSupervisor(Node):
             elif status.name == self.config.perception_node and \
                     "newest_pair_stamp_ns" in values:
                 self.newest_pair_stamp_ns = int(values["newest_pair_stamp_ns"])
+            elif status.name == self.config.sim_node and "judged_at_ns" in values:
+                self.judgement_values = dict(values)
             if self._diagnostic_updates.is_new(status):  # not a periodic repeat
                 self._with_monitor(lambda m: m.on_diagnostic(
                     status.name, status_level(status), status.message, status_values(status)))
@@ -257,6 +299,43 @@ class CellSupervisor(Node):
         if not wait_until(self, lambda: serving() is not None, timeout_s):
             raise FrameNotServed(f"fake_camera_node never reported serving frame {index}")
         return serving()
+
+    def reset_world(self, frame: int, task: str, timeout_s: float) -> int:
+        """Reset the MuJoCo world to placement ``frame``, judging ``task``; returns the ROS
+        time (ns) just before the request (the reset's report carries a later stamp).
+        Raises :class:`WorldNotReset`."""
+        client = self._sim_parameters
+        if client is None:
+            raise WorldNotReset(f"cell.world is {self.world.value}: there is no MuJoCo world")
+        if not client.wait_for_service(timeout_sec=timeout_s):
+            raise WorldNotReset(f"{client.srv_name} not available")
+        requested_ns = self.get_clock().now().nanoseconds
+        request = SetParametersAtomically.Request(parameters=[
+            Parameter("frame_index", value=frame).to_parameter_msg(),
+            Parameter("task", value=task).to_parameter_msg()])
+        future = client.call_async(request)
+        if not wait_until(self, future.done, timeout_s):
+            raise WorldNotReset(f"sim_cell_node did not answer the reset to frame {frame}")
+        result = future.result().result
+        if not result.successful:
+            raise WorldNotReset(f"sim_cell_node refused frame {frame}, task {task!r}: "
+                                f"{result.reason}")
+        return requested_ns
+
+    def judgement_after(self, reset_ns: int, after_ns: int, timeout_s: float
+                        ) -> Optional[WorldJudgement]:
+        """The simulated cell's judgement of the attempt since the reset requested at
+        ``reset_ns``, completed at or after ``after_ns`` (ROS time, ns); None when none
+        came within ``timeout_s``. Raises ValueError for a malformed judgement."""
+        def current() -> Optional[dict[str, str]]:
+            values = self.judgement_values
+            if values and int(values.get("judged_reset_ns", -1)) >= reset_ns and \
+                    int(values["judged_at_ns"]) >= after_ns:
+                return values
+            return None
+        if not wait_until(self, lambda: current() is not None, timeout_s):
+            return None
+        return WorldJudgement.from_values(current())
 
     def perception_has_frames_since(self, stamp_ns: int, timeout_s: float) -> bool:
         """Wait until keypoint_node reports a complete pair stamped at or after ``stamp_ns``."""
@@ -398,7 +477,41 @@ def parse_args(argv: Optional[list[str]]) -> tuple[argparse.Namespace, list[str]
     parser.add_argument("--enable-motion", action="store_true",
                         help="with --real: arm the driver (the real robot WILL move)")
     parser.add_argument("--output", help="output folder (overrides cell.output_dir)")
+    parser.add_argument("--world", choices=[w.value for w in World],
+                        help="robot behind the driver without --real (overrides cell.world)")
     return parser.parse_known_args(argv)
+
+
+def cell_world(config_path: Path, args: argparse.Namespace) -> World:
+    """The world to build: ``--world``, else the cell YAML's ``world``, else the default."""
+    data = yaml.safe_load(config_path.read_text()) or {}
+    name = args.world or data.get("cell", {}).get("ros__parameters", {}).get(
+        "world", CellConfig.world)
+    try:
+        return World(name)
+    except ValueError:
+        raise ValueError(f"cell.world must be one of {[w.value for w in World]}, "
+                         f"got {name!r}") from None
+
+
+def _linked_overrides(cls: type, nodes: list[Node]) -> list[Parameter]:
+    """Parameters that tie a node to those built before it: sim_cell_node simulates the
+    recording fake_camera_node replays, with its hand on a free port, and driver_node's
+    hand talks Modbus to that port."""
+    from mka_perception.fake_camera_node import FakeCameraNode
+    from mka_sim.sim_cell_node import SimCellNode
+    from mka_ur5_inspire.driver_node import DriverNode
+
+    camera = next((n for n in nodes if isinstance(n, FakeCameraNode)), None)
+    sim = next((n for n in nodes if isinstance(n, SimCellNode)), None)
+    if cls is SimCellNode and camera is not None:
+        return [Parameter("recording", value=camera.params.bag_path),
+                Parameter("hand_tcp_port", value=0)]
+    if cls is DriverNode and sim is not None:
+        return [Parameter("hand.transport", value="modbus"),
+                Parameter("hand.host", value=LOOPBACK),
+                Parameter("hand.tcp_port", value=sim.hand_server.port)]
+    return []
 
 
 def _overrides(args: argparse.Namespace) -> dict[type, list[Parameter]]:
@@ -445,6 +558,23 @@ def _frames_to_run(supervisor: CellSupervisor, every_frame: bool) -> list[Option
     return list(range(count))
 
 
+def judge(supervisor: CellSupervisor, outcome: TaskOutcome, reset_ns: int) -> None:
+    """Wait for the simulated cell's judgement of ``outcome``'s hold and keep it; a run
+    with no (or a malformed) judgement fails: the simulated cell did not do its job."""
+    timeout_s = supervisor.config.judgement_timeout_s
+    supervisor.get_logger().info("waiting for the simulated cell's judgement of the hold")
+    ended_ns = supervisor.get_clock().now().nanoseconds
+    try:
+        outcome.judgement = supervisor.judgement_after(reset_ns, ended_ns, timeout_s)
+    except ValueError as error:
+        outcome.errors.append(f"simulated cell: {error}")
+    if outcome.judgement is None:
+        if not outcome.errors or not outcome.errors[-1].startswith("simulated cell"):
+            outcome.errors.append(f"simulated cell: no judgement of the hold within "
+                                  f"{timeout_s} s")
+        outcome.result, outcome.summary = RunResult.FAILED, "no judgement of the hold"
+
+
 def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder],
                  every_frame: bool) -> tuple[list[TaskOutcome], dict[int, np.ndarray]]:
     """Wait for the arm, arm it, run every task on every frame (``every_frame``) or once on
@@ -479,14 +609,25 @@ def run_scenario(supervisor: CellSupervisor, recorder: Optional[TopicRecorder],
             problem = str(error)
         for task in config.tasks:
             run = len(outcomes)
-            if problem:
-                outcomes.append(supervisor.not_sent(task, frame, problem))
+            reset_ns, reason = 0, problem
+            if not reason and supervisor.world is World.MUJOCO and frame is not None:
+                try:
+                    reset_ns = supervisor.reset_world(frame, task, config.frame_timeout_s)
+                except WorldNotReset as error:
+                    reason = str(error)
+                else:  # a fresh world: a fresh enable (a failed attempt disarmed the driver)
+                    if config.enable_motion and not supervisor.arm(10.0):
+                        log.error("could not arm the driver: the grasp will be planned only")
+            if reason:
+                outcomes.append(supervisor.not_sent(task, frame, reason))
                 continue
             log.info(f"run {run + 1}: {task!r} on "
                      f"{'the live camera' if frame is None else f'frame {frame}'}")
             if recorder is not None:
                 recorder.subscribe_all()
             outcome = supervisor.run_task(task, config.task_timeout_s, frame, since_ns)
+            if supervisor.world is World.MUJOCO and outcome.moved:
+                judge(supervisor, outcome, reset_ns)
             overlay = supervisor.overlay_for(outcome, config.overlay_timeout_s)
             if overlay is not None:
                 outcome.overlay_file = _overlay_name(outcome)
@@ -500,6 +641,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     try:
         config_path = resolve_config(args.config)
         files = params_files(config_path, args.real)
+        world = cell_world(config_path, args)
     except (FileNotFoundError, ValueError, yaml.YAMLError) as error:
         print(f"cell: {error}", file=sys.stderr)
         return 2
@@ -507,6 +649,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     rclpy.init(args=[sys.argv[0], *init_args, *ros_args],
                signal_handler_options=SignalHandlerOptions.NO)
     overrides = _overrides(args)
+    overrides[CellSupervisor].append(Parameter("world", value=world.value))
     nodes: list[Node] = []
     # From here on a signal halts whatever nodes exist and shuts rclpy down; a signal
     # while the nodes are still being built ends the run as interrupted, like one later.
@@ -514,8 +657,9 @@ def main(argv: Optional[list[str]] = None) -> int:
     spinners = NodeSpinners()
     recorder = None
     try:
-        for cls in (*_node_classes(args.real), CellSupervisor):
-            nodes.append(cls(parameter_overrides=overrides.get(cls, [])))
+        for cls in (*_node_classes(args.real, world), CellSupervisor):
+            nodes.append(cls(parameter_overrides=overrides.get(cls, []) +
+                             _linked_overrides(cls, nodes)))
         supervisor = nodes[-1]
         output = Path(supervisor.config.output_dir) if supervisor.config.output_dir else None
         if output is not None and supervisor.config.record:
@@ -544,7 +688,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         spinners.shutdown()
         if recorder is not None:
             recorder.close()
-        for node in nodes:
+        for node in reversed(nodes):  # driver_node's hand before the simulated cell serving it
             node.destroy_node()
         rclpy.try_shutdown()
 

@@ -18,9 +18,16 @@ earlier task, or one republished while idle, never decides this one.
 Each run ends with a :class:`RunResult`: completed, planned only, refused by a shipped
 limit (grasp_node's structured ``reason`` names a plausibility or degeneracy check of
 ``config/grasp.yaml``, or the driver's ``refusal`` key says a safety limit of
-``config/driver.yaml`` refused the pose), or failed (anything else: no keypoints, a
-dropped request, a driver that was not ready or busy, a failed sequence, a timeout). Keypoints stamped before the run's
+``config/driver.yaml`` refused the pose), missed (the driver's failed sequence says
+``cause: physical``: the robot ran the grasp and the world did not follow), or failed
+(anything else: no keypoints, a dropped request, a driver that was not ready or busy, a
+sequence failed for another cause, a timeout). Keypoints stamped before the run's
 ``min_stamp_ns`` (the first stamp of the camera frame the run was meant for) fail it.
+
+In the MuJoCo cell (sim_cell_node) a run that moved the robot also gets the simulated
+cell's :class:`WorldJudgement`: whether the tool was lifted and held and the functional
+part pressed. It describes the grasp; it does not change the run's result (a completed run
+that did not lift the tool is a result, not a failure of the software).
 """
 from __future__ import annotations
 
@@ -35,9 +42,14 @@ from mka_msgs_py.diagnostics import WARN
 from mka_msgs_py.tasks import parse_task
 from mka_grasp.errors import KeypointError
 from mka_ur5_inspire.arm.grasp_request import Refusal, RequestState
-from mka_ur5_inspire.arm.grasp_sequence import Phase
+from mka_ur5_inspire.arm.grasp_sequence import FailureCause, Phase
 
 TERMINAL_PHASES = (Phase.DONE, Phase.STOPPED, Phase.FAILED)
+MOTION_PHASES = frozenset(phase.value for phase in (
+    Phase.PRESHAPING, Phase.APPROACHING, Phase.DESCENDING, Phase.CLOSING, Phase.LIFTING,
+    Phase.DONE))
+"""Phases in which the robot was commanded to move (the hand starts open, so opening it
+commands nothing new)."""
 
 LIMIT_REASONS = frozenset({KeypointError.CONTACT_SPAN, KeypointError.TRIANGLE_ANGLE,
                            KeypointError.BELOW_TABLE, KeypointError.COINCIDENT,
@@ -53,12 +65,47 @@ class RunResult(str, enum.Enum):
     COMPLETED = "completed"  # the grasp sequence ended holding the tool
     PLANNED = "planned"      # the driver planned and did not execute (disarmed, dry run)
     REFUSED = "refused"      # a shipped keypoint or safety limit refused it, with the reason
+    MISSED = "missed"        # the robot ran the grasp and the world did not follow: an arm leg
+                             # blocked off its path or short of its goal, fingers stalled
     FAILED = "failed"        # anything else: the chain did not do its job
 
     @property
     def acceptable(self) -> bool:
-        """The cell did what it is specified to do (the exit status rule)."""
-        return self in (RunResult.COMPLETED, RunResult.PLANNED, RunResult.REFUSED)
+        """The cell did what it is specified to do (the exit status rule): a grasp that
+        moved and missed is a result, not a failure of the software."""
+        return self in (RunResult.COMPLETED, RunResult.PLANNED, RunResult.REFUSED,
+                        RunResult.MISSED)
+
+
+@dataclass(frozen=True)
+class WorldJudgement:
+    """The simulated cell's verdict on one attempt (sim_cell_node's /diagnostics values):
+    ``lifted``, ``held``, ``pressed`` (the functional part), ``fgs`` (all of it: a
+    functional grasp), ``reason`` (why not, "" when it is), ``min_lift_m`` (m) and
+    ``contact_fraction`` (share of the hold with the functional finger on the part)."""
+
+    lifted: bool
+    held: bool
+    pressed: bool
+    fgs: bool
+    reason: str
+    min_lift_m: float
+    contact_fraction: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, str]) -> "WorldJudgement":
+        """From the key-values of a judgement report; ValueError when one is missing or
+        malformed."""
+        def flag(key: str) -> bool:
+            if values.get(key) not in ("True", "False"):
+                raise ValueError(f"judgement value {key}={values.get(key)!r} is not True/False")
+            return values[key] == "True"
+        try:
+            return cls(flag("lifted"), flag("held"), flag("pressed"), flag("fgs"),
+                       values.get("judgement_reason", ""), float(values["min_lift_m"]),
+                       float(values["contact_fraction"]))
+        except KeyError as error:
+            raise ValueError(f"judgement lacks {error}") from None
 
 
 @dataclass
@@ -86,6 +133,12 @@ class TaskOutcome:
     stage_latency_s: dict[str, float] = field(default_factory=dict)
     driver_phases: list[str] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
+    judgement: Optional[WorldJudgement] = None
+
+    @property
+    def moved(self) -> bool:
+        """The driver's sequence commanded a motion of the arm or the hand."""
+        return any(phase in MOTION_PHASES for phase in self.driver_phases)
 
     @property
     def success(self) -> bool:
@@ -218,15 +271,19 @@ class TaskMonitor:
         elif request == RequestState.PLANNED.value:
             self._finish(RunResult.PLANNED, f"planned only ({values.get('reason', '?')}, not executing)")
         elif request is None and values.get("phase") in {p.value for p in Phase}:
-            self._on_phase(Phase(values["phase"]), message)
+            self._on_phase(Phase(values["phase"]), message, values.get("cause"))
 
-    def _on_phase(self, phase: Phase, message: str) -> None:
+    def _on_phase(self, phase: Phase, message: str, cause: Optional[str]) -> None:
         if phase is Phase.IDLE:
             return
         if phase.value not in self.outcome.driver_phases:
             self.outcome.driver_phases.append(phase.value)
         if phase is Phase.DONE:
             self._finish(RunResult.COMPLETED, "sequence completed: hand closed, arm lifted")
+        elif phase is Phase.FAILED and cause == FailureCause.PHYSICAL.value:
+            self.outcome.errors.append(f"driver: {message}")
+            self._finish(RunResult.MISSED, "the grasp missed: the world did not follow the "
+                                           "commanded motion")
         elif phase in TERMINAL_PHASES:
             self.outcome.errors.append(f"driver: {message}")
             self._finish(RunResult.FAILED, f"grasp sequence {phase.value}")

@@ -4,10 +4,15 @@ A run is one task on one camera frame (a placement of the recording). The report
 every run with its result and reason, then one line per result kind and the exit status
 rule: 0 when every run completed, was only planned (the driver may not move) or was
 refused by a shipped limit with its reason; 1 when any run failed (or there was none).
+In the MuJoCo cell each run that moved also shows the simulated cell's judgement (tool
+lifted, held, functional part pressed) and the report counts them; the judgement does not
+enter the exit status: a run that moved and did not lift the tool is a result, not a
+failure of the software.
 """
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import asdict
 from typing import Any, Sequence
 
 import numpy as np
@@ -15,7 +20,7 @@ import numpy as np
 from mka_msgs_py.contract import KEYPOINT_ROLES
 from mka_msgs_py.poses import xyz_quat_from_matrix
 
-from .cell_monitor import RunResult, TaskOutcome
+from .cell_monitor import RunResult, TaskOutcome, WorldJudgement
 
 
 def _pose_text(matrix: np.ndarray | None) -> str:
@@ -52,10 +57,24 @@ def format_outcome(outcome: TaskOutcome, base_frame: str) -> str:
     if outcome.stage_latency_s:
         stages = ", ".join(f"{k} {v:.2f} s" for k, v in outcome.stage_latency_s.items())
         lines.append(f"  since task sent    {stages}")
+    if outcome.judgement is not None:
+        lines.append(f"  simulated cell     {judgement_text(outcome.judgement)}")
     if outcome.overlay_file:
         lines.append(f"  overlay            {outcome.overlay_file}")
     lines.extend(f"  error: {error}" for error in outcome.errors)
     return "\n".join(lines)
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def judgement_text(judgement: WorldJudgement) -> str:
+    """One line: lifted / held / functional part pressed, and why it is not a functional grasp."""
+    verdict = "a functional grasp" if judgement.fgs else judgement.reason
+    return (f"tool lifted {_yes(judgement.lifted)}, held {_yes(judgement.held)}, functional "
+            f"part pressed {_yes(judgement.pressed)} (lowest lift {judgement.min_lift_m:.3f} m, "
+            f"pressed in {judgement.contact_fraction:.0%} of the hold): {verdict}")
 
 
 def _frame_text(outcome: TaskOutcome) -> str:
@@ -70,22 +89,45 @@ def exit_status(outcomes: Sequence[TaskOutcome]) -> int:
 
 def summary_line(outcomes: Sequence[TaskOutcome]) -> str:
     """E.g. ``2/6 runs completed the grasp chain, 0 planned only, 4 refused by a shipped
-    limit, 0 failed``."""
+    limit, 0 failed`` (``, 1 missed in the world`` when a grasp missed)."""
     counts = Counter(outcome.result for outcome in outcomes)
+    missed = counts[RunResult.MISSED]
     return (f"{counts[RunResult.COMPLETED]}/{len(outcomes)} runs completed the grasp chain, "
             f"{counts[RunResult.PLANNED]} planned only, {counts[RunResult.REFUSED]} refused by "
-            f"a shipped limit, {counts[RunResult.FAILED]} failed")
+            f"a shipped limit, {f'{missed} missed in the world, ' if missed else ''}"
+            f"{counts[RunResult.FAILED]} failed")
 
 
 def _table(outcomes: Sequence[TaskOutcome]) -> list[str]:
-    """One line per run: frame, task, result, the first error (the reason)."""
+    """One line per run: frame, task, result, what the simulated cell judged (when it
+    judged any run), the first error (the reason)."""
     width = max(len(outcome.task) for outcome in outcomes)
-    lines = [f"  {'frame':<6} {'task':<{width}}  {'result':<10} reason"]
+    judged = any(outcome.judgement is not None for outcome in outcomes)
+    sim_head = f"{'lifted':<7}{'held':<5}{'pressed':<8}" if judged else ""
+    lines = [f"  {'frame':<6} {'task':<{width}}  {'result':<10} {sim_head}reason"]
     for outcome in outcomes:
         frame = "live" if outcome.frame is None else str(outcome.frame)
         reason = outcome.errors[0] if outcome.errors else outcome.summary
-        lines.append(f"  {frame:<6} {outcome.task:<{width}}  {outcome.result.value:<10} {reason}")
+        sim = ""
+        if judged:
+            j = outcome.judgement
+            sim = (f"{_yes(j.lifted):<7}{_yes(j.held):<5}{_yes(j.pressed):<8}" if j is not None
+                   else f"{'-':<7}{'-':<5}{'-':<8}")
+        lines.append(f"  {frame:<6} {outcome.task:<{width}}  {outcome.result.value:<10} {sim}{reason}")
     return lines
+
+
+def judgement_line(outcomes: Sequence[TaskOutcome]) -> str:
+    """What the simulated cell judged over all runs ("" when it judged none)."""
+    judged = [o.judgement for o in outcomes if o.judgement is not None]
+    if not judged:
+        return ""
+    def count(key: str) -> int:
+        return sum(getattr(judgement, key) for judgement in judged)
+
+    return (f"simulated cell: of {len(judged)} runs that moved, {count('lifted')} lifted the "
+            f"tool, {count('held')} held it for the hold, {count('pressed')} pressed the "
+            f"functional part, {count('fgs')} functional grasps")
 
 
 def format_report(outcomes: Sequence[TaskOutcome], base_frame: str) -> str:
@@ -94,10 +136,12 @@ def format_report(outcomes: Sequence[TaskOutcome], base_frame: str) -> str:
         return "no runs\nexit status 1 (nothing ran)"
     body = "\n\n".join(format_outcome(outcome, base_frame) for outcome in outcomes)
     status = exit_status(outcomes)
-    rule = ("every run completed or was refused by a shipped limit" if status == 0
-            else "a run failed")
+    missed = any(outcome.result is RunResult.MISSED for outcome in outcomes)
+    rule = (f"every run completed{', missed in the world' if missed else ''} or was refused "
+            f"by a shipped limit" if status == 0 else "a run failed")
+    judged = judgement_line(outcomes)
     return "\n".join([body, "", "Runs:", *_table(outcomes), "", summary_line(outcomes),
-                      f"exit status {status} ({rule})"])
+                      *([judged] if judged else []), f"exit status {status} ({rule})"])
 
 
 def outcome_to_json(outcome: TaskOutcome) -> dict[str, Any]:
@@ -105,6 +149,8 @@ def outcome_to_json(outcome: TaskOutcome) -> dict[str, Any]:
     def plain(value: Any) -> Any:
         if isinstance(value, RunResult):
             return value.value
+        if isinstance(value, WorldJudgement):
+            return asdict(value)
         return value.tolist() if isinstance(value, np.ndarray) else value
 
     data = {key: plain(value) for key, value in vars(outcome).items()}
@@ -119,4 +165,5 @@ def report_to_json(outcomes: Sequence[TaskOutcome]) -> dict[str, Any]:
     return {"runs": [outcome_to_json(outcome) for outcome in outcomes],
             "counts": {result.value: counts[result.value] for result in RunResult
                        if result is not RunResult.RUNNING},
-            "summary": summary_line(outcomes), "exit_status": exit_status(outcomes)}
+            "summary": summary_line(outcomes), "judged": judgement_line(outcomes),
+            "exit_status": exit_status(outcomes)}

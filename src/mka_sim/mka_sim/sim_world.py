@@ -35,13 +35,21 @@ from .tools import find_task, load_tools
 
 
 class MujocoArmPlant:
-    """The simulated arm's joint servos behind the UR controller (UR_JOINTS order)."""
+    """The simulated arm's joint servos behind the UR controller (UR_JOINTS order).
+
+    A MuJoCo position servo pushes ``kp (target - q) - kv q_dot``: aimed at the desired
+    position alone it lags a moving set-point by ``kv / kp * v`` (0.1 s of motion with the
+    scene's gains, 0.15 rad at 1.5 rad/s). Like the UR controller's velocity feed-forward,
+    the target is led by ``kv / kp`` times the desired velocity, which turns the servo into
+    ``kp (q_d - q) + kv (v_d - q_dot)``: it tracks the trajectory to within its dynamics."""
 
     def __init__(self, physics: CellPhysics) -> None:
         self.physics = physics
+        gains = physics.scene.config.arm
+        self._lead_s = gains.kv / gains.kp
 
     def command(self, positions: np.ndarray, velocities: np.ndarray) -> None:
-        self.physics.command_arm(positions)
+        self.physics.command_arm(np.asarray(positions) + self._lead_s * np.asarray(velocities))
 
     def measured(self) -> tuple[np.ndarray, np.ndarray]:
         return self.physics.arm_positions(), self.physics.arm_velocities()

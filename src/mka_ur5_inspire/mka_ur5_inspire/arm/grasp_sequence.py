@@ -20,6 +20,7 @@ import numpy as np
 
 from ..hand.outcomes import HandOutcome
 from .backend import ArmBackend, BackendError
+from .motion_result import MotionOutcome
 from .planner import GraspPlan
 from .trajectory import SampledTrajectory
 from .trajectory_checks import ControllerTolerances, TrajectoryRejected, check_controller_rules
@@ -52,8 +53,28 @@ class HandPort(Protocol):
     def resume(self) -> None: ...
 
 
+class FailureCause(str, enum.Enum):
+    """Why a sequence failed, as its FAILED report's ``cause`` key says it."""
+
+    PHYSICAL = "physical"  # the robot ran the commands and the world did not follow: a leg
+                           # left its path or ended short of its goal, fingers stalled or were
+                           # still moving at the deadline (blocked by the tool or the table)
+    OTHER = "other"        # anything else: refused inputs, stale state, a lost connection...
+
+
+PHYSICAL_MOTION_OUTCOMES = frozenset({MotionOutcome.PATH_TOLERANCE_VIOLATED,
+                                      MotionOutcome.GOAL_TOLERANCE_VIOLATED})
+PHYSICAL_HAND_OUTCOMES = frozenset({HandOutcome.STALLED, HandOutcome.TIMEOUT,
+                                    HandOutcome.FORCE_LIMITED})
+
+
 class SequenceError(RuntimeError):
-    """The sequence refused or aborted a step; the message names the reason."""
+    """The sequence refused or aborted a step; the message names the reason, ``cause``
+    (:class:`FailureCause`) its kind."""
+
+    def __init__(self, message: str, cause: FailureCause = FailureCause.OTHER) -> None:
+        super().__init__(message)
+        self.cause = cause
 
 
 @dataclass(frozen=True)
@@ -204,12 +225,13 @@ class GraspSequence:
             self._enter(Phase.STOPPED, "stopped on request")
         except (SequenceError, TrajectoryRejected, BackendError) as error:
             self._halt_arm()
-            self._enter(Phase.FAILED, str(error), failed_in=self.phase.value)
+            cause = getattr(error, "cause", FailureCause.OTHER)
+            self._enter(Phase.FAILED, str(error), failed_in=self.phase.value, cause=cause.value)
         except Exception as error:  # a bug must end the run visibly, never kill a thread silently
             self._on_exception(error)
             self._halt_arm()
             self._enter(Phase.FAILED, f"internal error: {type(error).__name__}: {error}",
-                        failed_in=self.phase.value)
+                        failed_in=self.phase.value, cause=FailureCause.OTHER.value)
         finally:
             self.release()
         return self.phase
@@ -259,8 +281,10 @@ class GraspSequence:
         outcome = getattr(result, "outcome", None)
         if outcome not in accepted:
             shown = outcome.value if isinstance(outcome, HandOutcome) else repr(outcome)
+            cause = FailureCause.PHYSICAL if outcome in PHYSICAL_HAND_OUTCOMES \
+                else FailureCause.OTHER
             raise SequenceError(f"hand {self.phase.value} ended {shown}, expected one of "
-                                f"{[a.value for a in accepted]}")
+                                f"{[a.value for a in accepted]}", cause)
 
     def fresh_state(self):
         """The backend's state; raises :class:`SequenceError` when older than the timeout."""
@@ -289,7 +313,9 @@ class GraspSequence:
                         else state.time_from_start_s)
             if state.result is not None:
                 if not state.result.succeeded:
-                    raise SequenceError(f"{self.phase.value} ended {state.result}")
+                    cause = FailureCause.PHYSICAL \
+                        if state.result.outcome in PHYSICAL_MOTION_OUTCOMES else FailureCause.OTHER
+                    raise SequenceError(f"{self.phase.value} ended {state.result}", cause)
                 break
             if not state.active and progress >= segment.duration:
                 break
@@ -300,7 +326,8 @@ class GraspSequence:
         error = np.abs(state.positions - segment.final_positions)
         if error.max() > self.config.goal_tolerance:
             raise SequenceError(f"{self.phase.value} ended {error.max():.4f} rad from its goal "
-                                f"(tolerance {self.config.goal_tolerance} rad)")
+                                f"(tolerance {self.config.goal_tolerance} rad)",
+                                FailureCause.PHYSICAL)
 
 
 class _Stopped(Exception):

@@ -269,9 +269,11 @@ class RosUrDriverBackend(ArmBackend):
             self._advance_time()
             self._active, self._result, self._goal_handle = False, result, None
             tracking = self._tracking_error
-        log = self._node.get_logger()
-        (log.info if result.succeeded else log.error)(
-            f"trajectory {result} (largest tracking error {tracking:.4f} rad)")
+        text = f"trajectory {result} (largest tracking error {tracking:.4f} rad)"
+        if result.succeeded:  # one call site per severity: rclpy refuses a site that changes it
+            self._node.get_logger().info(text)
+        else:
+            self._node.get_logger().error(text)
 
     def stop(self) -> None:
         with self._lock:
