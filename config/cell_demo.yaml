@@ -14,6 +14,9 @@
 fake_camera_node:
   ros__parameters:
     bag_path: tests/fixtures/recordings/demo
+sim_cell_node:                    # the composed cell sets it to fake_camera_node's bag_path
+  ros__parameters:
+    recording: tests/fixtures/recordings/demo
 keypoint_node:
   ros__parameters:
     checkpoint: models/cmka_sim_cell.pt

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from mka_msgs_py.contract import UR_JOINTS
-from mka_ur5_inspire.arm.grasp_sequence import (CHECKPOINTS, GraspSequence, Phase,
-                                                SequenceConfig, SequenceError)
+from mka_ur5_inspire.arm.grasp_sequence import (CHECKPOINTS, FailureCause, GraspSequence,
+                                                Phase, SequenceConfig, SequenceError)
 from mka_ur5_inspire.arm.limits import ArmLimits
 from mka_ur5_inspire.arm.planner import GraspPlanner
 from mka_ur5_inspire.arm.robot_model import Ur5Model
@@ -278,3 +278,25 @@ def test_stop_never_raises_and_still_halts_the_arm(plan):
     errors = sequence.stop()
     assert errors == ["hand stop failed: RuntimeError: io_error: port gone"]
     assert sequence.stopped
+
+
+def _failure_cause(plan, hand, backend=None) -> str:
+    """The ``cause`` value of the FAILED report of one run."""
+    backend = backend or SimBackend()
+    backend.connect()
+    reports = []
+    sequence = GraspSequence(backend, hand, UR_JOINTS, SequenceConfig(),
+                             on_phase=lambda phase, message, values: reports.append(
+                                 (phase, dict(values))))
+    assert sequence.run(plan, PRESHAPE if hand else None, CLOSED if hand else None) is Phase.FAILED
+    phase, values = reports[-1]
+    return values["cause"]
+
+
+def test_a_failed_run_says_whether_the_world_or_something_else_stopped_it(plan):
+    """A stalled hand (blocked by the tool) is physical; a hand bus fault or stale joint
+    states are not: the cell reports the first as a missed grasp, the others as failures."""
+    assert _failure_cause(plan, ScriptedHand(close_outcome="stalled")) == FailureCause.PHYSICAL.value
+    assert _failure_cause(plan, FailingHand()) == FailureCause.OTHER.value
+    frozen_clock = SimBackend(SimBackendConfig(), clock=lambda: 0.0)
+    assert _failure_cause(plan, None, frozen_clock) == FailureCause.OTHER.value

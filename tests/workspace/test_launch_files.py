@@ -20,8 +20,11 @@ REPO = Path(__file__).resolve().parents[2]
 LAUNCH_FILE = REPO / "src/mka_bringup/launch/cell.launch.py"
 CONFIG = str(REPO / "config")
 OWN_PACKAGES = ("mka_perception", "mka_grasp", "mka_ur5_inspire")
-COMBINATIONS = list(itertools.product(CAMERAS, ARMS, ("",) + HANDS, ("", "cell_demo.yaml"),
-                                      (False, True)))
+COMBINATIONS = [(camera, arm, hand, params_file, rviz) for camera, arm, hand, params_file, rviz
+                in itertools.product(CAMERAS, ARMS, ("",) + HANDS, ("", "cell_demo.yaml"),
+                                     (False, True))
+                if arm != "mujoco" or (hand in ("", "modbus") and (camera == "bag" or params_file))]
+SIM_HAND = {"hand.transport": "modbus", "hand.host": "127.0.0.1", "hand.tcp_port": 50600}
 
 
 def _console_scripts(package: str) -> set[str]:
@@ -42,7 +45,8 @@ def test_plan_for_every_argument_combination(camera, arm, hand, params_file, rvi
     names = [spec.executable for spec in plan.nodes]
     expected = (["fake_camera_node"] if camera == "bag" else []) + [
         "keypoint_node", "grasp_node", "driver_node"] + (
-        ["fake_arm_node"] if arm == "fake" else []) + (["rviz2"] if rviz else [])
+        ["fake_arm_node"] if arm == "fake" else []) + (
+        ["sim_cell_node"] if arm == "mujoco" else []) + (["rviz2"] if rviz else [])
     assert names == expected
     includes = {include.package: include for include in plan.includes}
     assert ("realsense2_camera" in includes) == (camera == "realsense")
@@ -50,13 +54,17 @@ def test_plan_for_every_argument_combination(camera, arm, hand, params_file, rvi
     if camera == "realsense":
         assert includes["realsense2_camera"].arguments["align_depth.enable"] == "true"
     for spec in plan.nodes:
-        if spec.package in OWN_PACKAGES:
+        if spec.package in OWN_PACKAGES or spec.package == "mka_sim":
             assert spec.executable in _console_scripts(spec.package)
             own, *overlay = spec.parameter_files
             assert Path(own).is_file() and Path(own).parent == Path(CONFIG)
             assert overlay == ([str(Path(CONFIG) / params_file)] if params_file else [])
     driver = next(spec for spec in plan.nodes if spec.executable == "driver_node")
-    assert driver.overrides == ({"hand.transport": hand} if hand else {})
+    assert driver.overrides == (SIM_HAND if arm == "mujoco" else
+                                {"hand.transport": hand} if hand else {})
+    if arm == "mujoco":
+        sim = next(spec for spec in plan.nodes if spec.executable == "sim_cell_node")
+        assert sim.overrides == ({"recording": "/bags/demo"} if camera == "bag" else {})
     if camera == "bag":
         assert plan.nodes[0].overrides == {"bag_path": "/bags/demo"}
     if rviz:
@@ -84,6 +92,8 @@ def test_frame_index_reaches_fake_camera_node_as_an_integer():
     ({"camera": "kinect"}, "camera"), ({"arm": "ur10"}, "arm"), ({"hand": "usb"}, "hand"),
     ({"ur_type": "ur3"}, "ur_type"), ({"camera": "bag"}, "bag_path"),
     ({"frame_index": "two"}, "frame_index"), ({"frame_index": "-2"}, "frame_index"),
+    ({"arm": "mujoco", "bag_path": "/bags/demo", "hand": "serial"}, "Modbus"),
+    ({"arm": "mujoco", "camera": "none"}, "recording"),
 ])
 def test_bad_arguments_are_refused_with_the_argument_named(kwargs, match):
     with pytest.raises(ValueError, match=match):

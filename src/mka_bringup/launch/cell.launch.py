@@ -2,12 +2,13 @@
 
     # the real cell: RealSense + UR driver + Inspire hand on /dev/ttyUSB0
     ros2 launch mka_bringup cell.launch.py robot_ip:=192.168.1.102
-    # the demo on the bundled recording: fake UR driver, virtual hand, shipped checkpoint
-    ros2 launch mka_bringup cell.launch.py camera:=bag arm:=fake params_file:=cell_demo.yaml
+    # the demo on the bundled recording: the MuJoCo cell as robot and hand, shipped checkpoint
+    ros2 launch mka_bringup cell.launch.py camera:=bag arm:=mujoco params_file:=cell_demo.yaml
 
 Arguments (``ros2 launch mka_bringup cell.launch.py --show-args``):
   camera            realsense | bag | none
-  arm               real (includes ur_robot_driver) | external | fake (fake_arm_node)
+  arm               real (includes ur_robot_driver) | external | fake (fake_arm_node) |
+                    mujoco (sim_cell_node: the MuJoCo cell's arm and Modbus hand)
   hand              serial | modbus | sim   (driver_node's hand.transport; empty = YAML)
   params_file       overlay YAML loaded after every node's own file (e.g. cell_demo.yaml)
   bag_path          recording for camera:=bag
@@ -38,7 +39,7 @@ from mka_bringup.launch_plan import ARMS, CAMERAS, HANDS, UR_TYPES, CellLaunchAr
 SHARE = get_package_share_directory("mka_bringup")
 ARGUMENTS = (
     ("camera", "realsense", CAMERAS, "colour + aligned depth source"),
-    ("arm", "real", ARMS, "UR5 source: real includes ur_robot_driver"),
+    ("arm", "real", ARMS, "UR5 source: real includes ur_robot_driver, mujoco the MuJoCo cell"),
     ("hand", "", ("",) + HANDS, "driver_node hand.transport (empty: as in the YAML)"),
     ("params_file", "", None, "overlay YAML loaded after each node's own file"),
     ("bag_path", "", None, "rosbag2 folder replayed with camera:=bag"),

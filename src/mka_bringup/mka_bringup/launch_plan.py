@@ -10,6 +10,10 @@ Parameter files load in this order, later files winning: the node's own YAML fro
 ``config_dir``, then ``params_file`` (an overlay such as ``cell_demo.yaml``, if given),
 then the overrides from the command line (``bag_path``, ``frame_index``, ``checkpoint``,
 ``backbone_weights``, ``hand``) — an argument left empty changes nothing.
+
+``arm:=mujoco`` starts sim_cell_node (the MuJoCo cell, placed as the recording ``bag_path``
+was) instead of a UR driver, and points driver_node's hand at its Modbus port
+(``hand_tcp_port`` of ``sim.yaml``).
 """
 from __future__ import annotations
 
@@ -17,8 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
+import yaml
+
 CAMERAS = ("realsense", "bag", "none")
-ARMS = ("real", "external", "fake")
+ARMS = ("real", "external", "fake", "mujoco")
+SIM_FILE, SIM_NODE, LOOPBACK = "sim.yaml", "sim_cell_node", "127.0.0.1"
 HANDS = ("serial", "modbus", "sim")
 UR_TYPES = ("ur5", "ur5e")
 
@@ -30,9 +37,10 @@ class CellLaunchArgs:
     camera: ``realsense`` (includes realsense2_camera's rs_launch.py, aligned depth) |
         ``bag`` (fake_camera_node replays ``bag_path``) | ``none`` (camera started elsewhere).
     arm: ``real`` (includes ur_robot_driver's ur_control.launch.py for ``robot_ip``) |
-        ``external`` (the UR driver runs elsewhere) | ``fake`` (fake_arm_node).
+        ``external`` (the UR driver runs elsewhere) | ``fake`` (fake_arm_node) | ``mujoco``
+        (sim_cell_node: arm and hand of the MuJoCo cell; the hand over Modbus).
     hand: the Inspire transport of driver_node (``serial`` | ``modbus`` | ``sim``); empty =
-        as in the parameter files.
+        as in the parameter files (``arm:=mujoco``: modbus to the simulated cell).
     config_dir: folder holding the parameter YAML files.
     params_file: overlay YAML loaded after each node's own file (a name in ``config_dir``
         or a path); empty = none.
@@ -67,6 +75,12 @@ class CellLaunchArgs:
         if self.camera == "bag" and not self.bag_path and not self.params_file:
             raise ValueError("camera:=bag needs bag_path:=<rosbag2 folder> (or a params_file "
                              "that sets fake_camera_node.bag_path)")
+        if self.arm == "mujoco" and self.hand not in ("", "modbus"):
+            raise ValueError(f"arm:=mujoco serves the hand over Modbus: hand:={self.hand!r} "
+                             f"cannot reach it (leave hand empty)")
+        if self.arm == "mujoco" and not self.bag_path and not self.params_file:
+            raise ValueError("arm:=mujoco needs bag_path:=<mka-sim-record recording> (its "
+                             "placements), or a params_file that sets sim_cell_node.recording")
 
 
 @dataclass(frozen=True)
@@ -111,18 +125,32 @@ def _is_frame_index(text: str) -> bool:
         return False
 
 
+def sim_hand_port(sim_file: str) -> int:
+    """sim_cell_node's ``hand_tcp_port`` in ``sim_file`` (the port driver_node's hand must
+    use: a launch runs the nodes in separate processes, so the port is fixed there)."""
+    section = (yaml.safe_load(Path(sim_file).read_text()) or {}).get(SIM_NODE, {})
+    port = section.get("ros__parameters", {}).get("hand_tcp_port")
+    if not isinstance(port, int) or not 0 < port < 65536:
+        raise ValueError(f"{sim_file}: {SIM_NODE}.hand_tcp_port must be a fixed TCP port for "
+                         f"a launch, got {port!r}")
+    return port
+
+
 def plan_cell(args: CellLaunchArgs, rviz_config: str = "") -> CellPlan:
     """The nodes and includes for ``args`` (see the module docstring for the load order)."""
     def files(own: str) -> tuple[str, ...]:
         overlay = (_config_path(args.config_dir, args.params_file),) if args.params_file else ()
         return (_config_path(args.config_dir, own), *overlay)
 
+    hand = {"hand.transport": args.hand} if args.hand else {}
+    if args.arm == "mujoco":
+        hand = {"hand.transport": "modbus", "hand.host": LOOPBACK,
+                "hand.tcp_port": sim_hand_port(_config_path(args.config_dir, SIM_FILE))}
     nodes = [
         NodeSpec("mka_perception", "keypoint_node", files("perception.yaml"),
                  _non_empty(checkpoint=args.checkpoint, backbone_weights=args.backbone_weights)),
         NodeSpec("mka_grasp", "grasp_node", files("grasp.yaml")),
-        NodeSpec("mka_ur5_inspire", "driver_node", files("driver.yaml"),
-                 {"hand.transport": args.hand} if args.hand else {}),
+        NodeSpec("mka_ur5_inspire", "driver_node", files("driver.yaml"), hand),
     ]
     includes = []
     if args.camera == "bag":
@@ -136,6 +164,9 @@ def plan_cell(args: CellLaunchArgs, rviz_config: str = "") -> CellPlan:
                                     {"align_depth.enable": "true", "enable_sync": "true"}))
     if args.arm == "fake":
         nodes.append(NodeSpec("mka_ur5_inspire", "fake_arm_node", files("fake_arm.yaml")))
+    elif args.arm == "mujoco":
+        nodes.append(NodeSpec("mka_sim", SIM_NODE, files(SIM_FILE),
+                              {"recording": args.bag_path} if args.bag_path else {}))
     elif args.arm == "real":
         includes.append(IncludeSpec("ur_robot_driver", "ur_control.launch.py",
                                     {"ur_type": args.ur_type, "robot_ip": args.robot_ip,
