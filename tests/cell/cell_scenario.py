@@ -19,7 +19,8 @@ import yaml
 from mka_msgs_py.config import config_from_parameters, node_parameters
 
 REPO = Path(__file__).resolve().parents[2]
-NODE_FILES = ["perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml", "fake_camera.yaml"]
+NODE_FILES = ["perception.yaml", "grasp.yaml", "driver.yaml", "fake_arm.yaml", "fake_camera.yaml",
+              "sim.yaml"]
 
 
 def executable(package: str, name: str) -> str:
@@ -104,15 +105,16 @@ def graspable_init_seed(frame, tasks: Sequence[str], seeds: range = range(24)) -
 
 def write_cell_config(folder: Path, recording: Path, seed: int, tasks: Sequence[str],
                       enable_motion: bool = True, camera_topics: Sequence[str] | None = None,
-                      startup_timeout_s: float = 60.0) -> Path:
-    """A cell YAML in ``folder`` for ``recording``; outputs go to ``folder/out``."""
+                      startup_timeout_s: float = 60.0, world: str = "fake_arm") -> Path:
+    """A cell YAML in ``folder`` for ``recording``; outputs go to ``folder/out``; ``world``:
+    ``fake_arm`` (fast) or ``mujoco`` (sim_cell_node)."""
     camera: dict = {"bag_path": str(recording)}
     if camera_topics is not None:
         camera["topics"] = list(camera_topics)
     config = {
         "cell": {"ros__parameters": {
             "params_files": NODE_FILES, "tasks": list(tasks), "enable_motion": enable_motion,
-            "world": "fake_arm",
+            "world": world,
             "task_timeout_s": 90.0, "startup_timeout_s": startup_timeout_s,
             "output_dir": str(folder / "out")}},
         "fake_camera_node": {"ros__parameters": camera},
@@ -128,11 +130,12 @@ def write_cell_config(folder: Path, recording: Path, seed: int, tasks: Sequence[
 
 
 def run_cell(folder: Path, recording: Path, seed: int, tasks: Sequence[str],
-             enable_motion: bool = True, camera_topics: Sequence[str] | None = None
-             ) -> tuple[list[dict], Path, int, str]:
+             enable_motion: bool = True, camera_topics: Sequence[str] | None = None,
+             world: str = "fake_arm") -> tuple[list[dict], Path, int, str]:
     """Run the installed ``cell`` on ``recording``; returns (report, output folder,
     exit code, console output); the report is the list of runs of ``report.json``."""
-    config_path = write_cell_config(folder, recording, seed, tasks, enable_motion, camera_topics)
+    config_path = write_cell_config(folder, recording, seed, tasks, enable_motion, camera_topics,
+                                    world=world)
     done = subprocess.run([executable("mka_bringup", "cell"), "--config", str(config_path)],
                           cwd=REPO, env=dict(os.environ), capture_output=True, text=True,
                           timeout=600)

@@ -143,6 +143,29 @@ def test_disarmed_driver_plans_but_nothing_moves(tmp_path, recording, seed):
     assert returncode == 0
 
 
+def test_the_mujoco_world_runs_the_grasp_in_physics_and_judges_its_hold(tmp_path, recording,
+                                                                         seed):
+    """cell.world mujoco: sim_cell_node executes the driver's goals in physics, its hand
+    answers driver_node over Modbus, and a run that moved gets the simulated cell's
+    judgement of the hold in the report."""
+    report, output, returncode, log = run_cell(tmp_path, recording, seed, TASKS[:1],
+                                                world="mujoco")
+    (outcome,) = report
+    assert outcome["result"] in ("completed", "missed"), log
+    judgement = outcome["judgement"]
+    assert set(judgement) >= {"lifted", "held", "pressed", "fgs", "reason"}, log
+    assert all(isinstance(judgement[key], bool) for key in ("lifted", "held", "pressed", "fgs"))
+    statuses = [status for array in _messages(output, "/diagnostics") for status in array.status
+                if "sim_cell_node" in status.name]
+    assert any(s.message.startswith("goal accepted") for s in statuses), "goals ran in physics"
+    assert any(s.message.startswith("judged press_drill") for s in statuses)
+    driver = [status for array in _messages(output, "/diagnostics") for status in array.status
+              if "driver_node" in status.name]
+    assert not any("hand not ready" in s.message for s in driver[-5:]), "the Modbus hand answered"
+    assert returncode == 0, log
+    assert "lifted" in (output / "report.txt").read_text()
+
+
 def test_depth_dropout_sends_no_task_and_nothing_moves(tmp_path, recording, seed):
     """Without depth keypoint_node never holds a complete frame, so the cell never sends
     the task: the run fails with that reason."""

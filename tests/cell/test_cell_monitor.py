@@ -322,3 +322,21 @@ def test_a_malformed_judgement_is_refused():
         WorldJudgement.from_values({**JUDGED, "lifted": "maybe"})
     with pytest.raises(ValueError, match="min_lift_m"):
         WorldJudgement.from_values({k: v for k, v in JUDGED.items() if k != "min_lift_m"})
+
+
+def test_the_world_comes_from_the_command_line_or_the_cell_yaml_and_a_bad_one_is_refused(
+        tmp_path, capsys):
+    import argparse
+
+    from mka_bringup.cell import World, cell_world, main
+    from mka_msgs_py.config import resolve_config
+
+    config = tmp_path / "cell.yaml"
+    config.write_text("cell:\n  ros__parameters:\n    world: fake_arm\n")
+    assert cell_world(config, argparse.Namespace(world=None)) is World.FAKE_ARM
+    assert cell_world(config, argparse.Namespace(world="mujoco")) is World.MUJOCO
+    assert cell_world(resolve_config("cell.yaml"), argparse.Namespace(world=None)) is \
+        World.MUJOCO, "the demo drives the MuJoCo cell"
+    config.write_text("cell:\n  ros__parameters:\n    world: gazebo\n")
+    assert main(["--config", str(config)]) == 2
+    assert "cell.world must be one of ['mujoco', 'fake_arm'], got 'gazebo'" in capsys.readouterr().err
