@@ -571,13 +571,13 @@ def judge(supervisor: CellSupervisor, outcome: TaskOutcome, reset_ns: int) -> No
     supervisor.get_logger().info("waiting for the simulated cell's judgement of the hold")
     ended_ns = supervisor.get_clock().now().nanoseconds
     try:
-        outcome.judgement = supervisor.judgement_after(reset_ns, ended_ns, timeout_s)
+        judgement = supervisor.judgement_after(reset_ns, ended_ns, timeout_s)
+        problem = "" if judgement else f"no judgement of the hold within {timeout_s} s"
     except ValueError as error:
-        outcome.errors.append(f"simulated cell: {error}")
-    if outcome.judgement is None:
-        if not outcome.errors or not outcome.errors[-1].startswith("simulated cell"):
-            outcome.errors.append(f"simulated cell: no judgement of the hold within "
-                                  f"{timeout_s} s")
+        judgement, problem = None, str(error)
+    outcome.judgement = judgement
+    if problem:
+        outcome.errors.append(f"simulated cell: {problem}")
         outcome.result, outcome.summary = RunResult.FAILED, "no judgement of the hold"
 
 

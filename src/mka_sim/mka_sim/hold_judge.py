@@ -100,7 +100,6 @@ class HoldJudge:
         self.target: JudgeTarget | None = None
         self.rest_com_z = 0.0
         self.state = AttemptState.IDLE
-        self.judgement: Judgement | None = None
         self._samples: list[HoldSample] = []
         self._window_start = 0.0
 
@@ -108,7 +107,7 @@ class HoldJudge:
         """A new attempt: judge ``target`` (None = nothing to judge), tool resting with its
         centre of mass at ``rest_com_z`` (m)."""
         self.target, self.rest_com_z = target, rest_com_z
-        self.state, self.judgement, self._samples = AttemptState.IDLE, None, []
+        self.state, self._samples = AttemptState.IDLE, []
 
     def motion_started(self) -> None:
         """An arm goal runs: no window until it ends."""
@@ -130,9 +129,8 @@ class HoldJudge:
                                          self.min_contact_force_n))
         if self._samples[-1].time_s - self._samples[0].time_s + 1e-9 < self.fgs.hold_s:
             return None
-        self.judgement = self._judge()
         self.state = AttemptState.JUDGED
-        return self.judgement
+        return self._judge()
 
     def _judge(self) -> Judgement:
         fgs, config = functional_grasp_success(self._samples, self.fgs), self.fgs

@@ -135,11 +135,6 @@ class ControllerServer:
         self._status_every = max(1, round(config.publish_rate_hz / config.status_rate_hz))
         self._ticks = 0
 
-    @property
-    def running_goal(self) -> str | None:
-        """The id (hex) of the goal being executed, or None."""
-        return None if self._running is None else self._running.goal_id
-
     # --- run-time inputs -----------------------------------------------------------------
 
     def apply_inputs(self, values: Mapping[str, object]) -> None:
