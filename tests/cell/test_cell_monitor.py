@@ -8,6 +8,7 @@ import pytest
 from mka_bringup.cell_monitor import RunResult, TaskMonitor
 from mka_bringup.cell_report import exit_status, format_report, outcome_to_json, report_to_json
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
+from mka_sim.judgement import Judgement
 
 NAMES = {"perception": "/keypoint_node", "grasp": "/grasp_node", "driver": "/driver_node"}
 STAMP = 1_700_000_000_123_456_789
@@ -254,9 +255,9 @@ def test_real_cell_loads_no_fake_or_demo_parameters():
     assert real == ["perception.yaml", "grasp.yaml", "driver.yaml", "cell.yaml"]
 
 
-JUDGED = {"lifted": "True", "held": "False", "pressed": "False", "fgs": "False",
-          "judgement_reason": "tool slipped 0.031 m in the hand (> 0.02 m)",
-          "min_lift_m": "0.061", "contact_fraction": "0.4"}
+JUDGED = {"judged_task": "press_drill", "lifted": "True", "held": "False", "pressed": "False",
+          "fgs": "False", "judgement_reason": "tool slipped 0.031 m in the hand (> 0.02 m)",
+          "min_lift_m": "0.061", "slip_m": "0.031", "contact_fraction": "0.4", "held_s": "10.0"}
 
 
 def test_a_sequence_the_world_did_not_follow_is_missed_not_failed():
@@ -291,10 +292,8 @@ def test_only_runs_that_commanded_a_motion_count_as_moved():
 
 
 def test_the_report_says_per_run_whether_the_tool_was_lifted_held_and_pressed():
-    from mka_bringup.cell_monitor import WorldJudgement
-
     completed = _ended("Press Drill", 1, RunResult.COMPLETED).outcome
-    completed.judgement = WorldJudgement.from_values(JUDGED)
+    completed.judgement = Judgement.from_values(JUDGED)
     completed.overlay_file = "overlay_frame1_press_drill.png"
     refused = _ended("Hold Drill", 1, RunResult.REFUSED).outcome
     text = format_report([completed, refused], "base_link")
@@ -310,18 +309,24 @@ def test_the_report_says_per_run_whether_the_tool_was_lifted_held_and_pressed():
     assert exit_status([completed, refused]) == 0, "not lifting is a result, not a failure"
     data = report_to_json([completed, refused])
     assert data["runs"][0]["judgement"] == {
-        "lifted": True, "held": False, "pressed": False, "fgs": False,
-        "reason": JUDGED["judgement_reason"], "min_lift_m": 0.061, "contact_fraction": 0.4}
+        "task": "press_drill", "lifted": True, "held": False, "pressed": False, "fgs": False,
+        "reason": JUDGED["judgement_reason"], "min_lift_m": 0.061, "slip_m": 0.031,
+        "contact_fraction": 0.4, "held_s": 10.0}
     assert data["runs"][1]["judgement"] is None and data["judged"].startswith("simulated cell")
 
 
-def test_a_malformed_judgement_is_refused():
-    from mka_bringup.cell_monitor import WorldJudgement
-
+def test_a_judgement_reads_back_what_the_sim_reports_and_a_malformed_one_is_refused():
+    judged = Judgement("press_drill", True, False, False, False, "tool slipped", 0.0612, 0.0311,
+                       0.4, 10.0)
+    assert Judgement.from_values({k: str(v) for k, v in judged.values().items()}) == \
+        Judgement("press_drill", True, False, False, False, "tool slipped", 0.0612, 0.0311,
+                  0.4, 10.0)
     with pytest.raises(ValueError, match="lifted"):
-        WorldJudgement.from_values({**JUDGED, "lifted": "maybe"})
+        Judgement.from_values({**JUDGED, "lifted": "maybe"})
     with pytest.raises(ValueError, match="min_lift_m"):
-        WorldJudgement.from_values({k: v for k, v in JUDGED.items() if k != "min_lift_m"})
+        Judgement.from_values({k: v for k, v in JUDGED.items() if k != "min_lift_m"})
+    with pytest.raises(ValueError, match="slip_m"):
+        Judgement.from_values({**JUDGED, "slip_m": "far"})
 
 
 def test_the_world_comes_from_the_command_line_or_the_cell_yaml_and_a_bad_one_is_refused(

@@ -62,8 +62,9 @@ from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
                                     spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 from mka_msgs_py.stamps import stamp_to_ns
+from mka_sim.judgement import Judgement
 
-from .cell_monitor import RunResult, TaskMonitor, TaskOutcome, WorldJudgement
+from .cell_monitor import RunResult, TaskMonitor, TaskOutcome
 from .cell_report import exit_status, format_report, report_to_json
 
 DEFAULT_CONFIG = "cell.yaml"
@@ -329,7 +330,7 @@ class CellSupervisor(Node):
         return requested_ns
 
     def judgement_after(self, reset_ns: int, after_ns: int, timeout_s: float
-                        ) -> Optional[WorldJudgement]:
+                        ) -> Optional[Judgement]:
         """The simulated cell's judgement of the attempt since the reset requested at
         ``reset_ns``, completed at or after ``after_ns`` (ROS time, ns); None when none
         came within ``timeout_s``. Raises ValueError for a malformed judgement."""
@@ -341,7 +342,7 @@ class CellSupervisor(Node):
             return None
         if not wait_until(self, lambda: current() is not None, timeout_s):
             return None
-        return WorldJudgement.from_values(current())
+        return Judgement.from_values(current())
 
     def perception_has_frames_since(self, stamp_ns: int, timeout_s: float) -> bool:
         """Wait until keypoint_node reports a complete pair stamped at or after ``stamp_ns``."""

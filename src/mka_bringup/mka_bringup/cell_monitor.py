@@ -25,7 +25,7 @@ sequence failed for another cause, a timeout). Keypoints stamped before the run'
 ``min_stamp_ns`` (the first stamp of the camera frame the run was meant for) fail it.
 
 In the MuJoCo cell (sim_cell_node) a run that moved the robot also gets the simulated
-cell's :class:`WorldJudgement`: whether the tool was lifted and held and the functional
+cell's :class:`~mka_sim.judgement.Judgement`: whether the tool was lifted and held and the functional
 part pressed. It describes the grasp; it does not change the run's result (a completed run
 that did not lift the tool is a result, not a failure of the software).
 """
@@ -41,6 +41,7 @@ import numpy as np
 from mka_msgs_py.diagnostics import WARN
 from mka_msgs_py.tasks import parse_task
 from mka_grasp.errors import KeypointError
+from mka_sim.judgement import Judgement
 from mka_ur5_inspire.arm.grasp_request import Refusal, RequestState
 from mka_ur5_inspire.arm.grasp_sequence import FailureCause, Phase
 
@@ -77,37 +78,6 @@ class RunResult(str, enum.Enum):
                         RunResult.MISSED)
 
 
-@dataclass(frozen=True)
-class WorldJudgement:
-    """The simulated cell's verdict on one attempt (sim_cell_node's /diagnostics values):
-    ``lifted``, ``held``, ``pressed`` (the functional part), ``fgs`` (all of it: a
-    functional grasp), ``reason`` (why not, "" when it is), ``min_lift_m`` (m) and
-    ``contact_fraction`` (share of the hold with the functional finger on the part)."""
-
-    lifted: bool
-    held: bool
-    pressed: bool
-    fgs: bool
-    reason: str
-    min_lift_m: float
-    contact_fraction: float
-
-    @classmethod
-    def from_values(cls, values: Mapping[str, str]) -> "WorldJudgement":
-        """From the key-values of a judgement report; ValueError when one is missing or
-        malformed."""
-        def flag(key: str) -> bool:
-            if values.get(key) not in ("True", "False"):
-                raise ValueError(f"judgement value {key}={values.get(key)!r} is not True/False")
-            return values[key] == "True"
-        try:
-            return cls(flag("lifted"), flag("held"), flag("pressed"), flag("fgs"),
-                       values.get("judgement_reason", ""), float(values["min_lift_m"]),
-                       float(values["contact_fraction"]))
-        except KeyError as error:
-            raise ValueError(f"judgement lacks {error}") from None
-
-
 @dataclass
 class TaskOutcome:
     """What the cell did for one task. Poses are 4x4 in ``base_frame``; times in seconds."""
@@ -133,7 +103,7 @@ class TaskOutcome:
     stage_latency_s: dict[str, float] = field(default_factory=dict)
     driver_phases: list[str] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
-    judgement: Optional[WorldJudgement] = None
+    judgement: Optional[Judgement] = None
 
     @property
     def moved(self) -> bool:

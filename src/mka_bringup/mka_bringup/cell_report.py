@@ -19,8 +19,9 @@ import numpy as np
 
 from mka_msgs_py.contract import KEYPOINT_ROLES
 from mka_msgs_py.poses import xyz_quat_from_matrix
+from mka_sim.judgement import Judgement
 
-from .cell_monitor import RunResult, TaskOutcome, WorldJudgement
+from .cell_monitor import RunResult, TaskOutcome
 
 
 def _pose_text(matrix: np.ndarray | None) -> str:
@@ -69,7 +70,7 @@ def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
 
 
-def judgement_text(judgement: WorldJudgement) -> str:
+def judgement_text(judgement: Judgement) -> str:
     """One line: lifted / held / functional part pressed, and why it is not a functional grasp."""
     verdict = "a functional grasp" if judgement.fgs else judgement.reason
     return (f"tool lifted {_yes(judgement.lifted)}, held {_yes(judgement.held)}, functional "
@@ -149,7 +150,7 @@ def outcome_to_json(outcome: TaskOutcome) -> dict[str, Any]:
     def plain(value: Any) -> Any:
         if isinstance(value, RunResult):
             return value.value
-        if isinstance(value, WorldJudgement):
+        if isinstance(value, Judgement):
             return asdict(value)
         return value.tolist() if isinstance(value, np.ndarray) else value
 

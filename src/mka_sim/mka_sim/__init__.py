@@ -34,6 +34,8 @@ Modules:
   (no physics).
 - :mod:`.hold_judge` — The judgement of one grasp attempt in the running MuJoCo cell, by
   the closed loop's metrics.
+- :mod:`.judgement` — The simulated cell's verdict on one grasp attempt, and its /diagnostics
+  form both ways.
 - :mod:`.keypoint_source` — Where the closed loop gets its 3 keypoints: ground truth
   (oracle) or a CMKA checkpoint.
 - :mod:`.physics` — Physics state of the cell: arm joints, hand commands, tool poses,

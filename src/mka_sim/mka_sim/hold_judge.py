@@ -23,6 +23,7 @@ import enum
 from dataclasses import dataclass
 
 from .grasp_metrics import FgsConfig, HoldSample, functional_grasp_success
+from .judgement import Judgement
 from .hand import finger_geoms
 from .physics import CellPhysics
 from .tools import TaskSpec, ToolSpec, part_geom_name
@@ -61,31 +62,6 @@ class AttemptState(str, enum.Enum):
     MOVING = "moving"      # an arm goal runs, or the hand was commanded since the last goal
     HOLDING = "holding"    # the robot is still: sampling the hold
     JUDGED = "judged"      # a full hold was judged (until the robot moves again)
-
-
-@dataclass(frozen=True)
-class Judgement:
-    """The verdict of one hold (module docstring); ``reason``: why it is not a functional
-    grasp ("" when it is); ``min_lift_m``, ``contact_fraction``, ``held_s``: the figures."""
-
-    task: str
-    lifted: bool
-    held: bool
-    pressed: bool
-    fgs: bool
-    reason: str
-    min_lift_m: float
-    slip_m: float
-    contact_fraction: float
-    held_s: float
-
-    def values(self) -> dict[str, object]:
-        """Key-values for /diagnostics."""
-        return {"judged_task": self.task, "lifted": self.lifted, "held": self.held,
-                "pressed": self.pressed, "fgs": self.fgs, "judgement_reason": self.reason,
-                "min_lift_m": round(self.min_lift_m, 4), "slip_m": round(self.slip_m, 4),
-                "contact_fraction": round(self.contact_fraction, 3),
-                "held_s": round(self.held_s, 2)}
 
 
 class HoldJudge:
