@@ -8,6 +8,7 @@ import pytest
 from mka_bringup.cell_monitor import RunResult, TaskMonitor
 from mka_bringup.cell_report import exit_status, format_report, outcome_to_json, report_to_json
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
+from mka_sim.judgement import Judgement
 
 NAMES = {"perception": "/keypoint_node", "grasp": "/grasp_node", "driver": "/driver_node"}
 STAMP = 1_700_000_000_123_456_789
@@ -231,7 +232,7 @@ def test_report_lists_every_run_with_its_frame_and_states_the_exit_status():
         "exit status 0 (every run completed or was refused by a shipped limit)")
     data = report_to_json(runs)
     assert [run["frame"] for run in data["runs"]] == [0, 0, 1]
-    assert data["counts"] == {"completed": 2, "planned": 0, "refused": 1, "failed": 0}
+    assert data["counts"] == {"completed": 2, "planned": 0, "refused": 1, "missed": 0, "failed": 0}
     assert data["exit_status"] == 0
 
 
@@ -252,3 +253,95 @@ def test_real_cell_loads_no_fake_or_demo_parameters():
     real = [path.name for path in params_files(config, real=True)]
     assert demo[-2:] == ["cell_demo.yaml", "cell.yaml"] and "fake_camera.yaml" in demo
     assert real == ["perception.yaml", "grasp.yaml", "driver.yaml", "cell.yaml"]
+
+
+JUDGED = {"judged_task": "press_drill", "lifted": "True", "held": "False", "pressed": "False",
+          "fgs": "False", "judgement_reason": "tool slipped 0.031 m in the hand (> 0.02 m)",
+          "min_lift_m": "0.061", "slip_m": "0.031", "contact_fraction": "0.4", "held_s": "10.0"}
+
+
+def test_a_sequence_the_world_did_not_follow_is_missed_not_failed():
+    """In the MuJoCo cell an arm blocked by the tool ends the driver's sequence FAILED with
+    ``cause: physical``: the grasp missed, the software worked (exit status 0)."""
+    monitor = _monitor(frame=2)
+    _through_planning(monitor)
+    for phase in ("opening_hand", "preshaping_hand", "approaching_pregrasp"):
+        monitor.on_diagnostic("/driver_node", OK, f"{phase}: ...", {"phase": phase, **THIS})
+    monitor.on_diagnostic("/driver_node", ERROR, "failed: descending_to_grasp ended "
+                          "goal_tolerance_violated; disarmed",
+                          {"phase": "failed", "failed_in": "descending_to_grasp",
+                           "cause": "physical", **THIS})
+    outcome = monitor.outcome
+    assert outcome.result is RunResult.MISSED and outcome.moved
+    assert exit_status([outcome]) == 0
+    other = _monitor(frame=2)
+    _through_planning(other)
+    other.on_diagnostic("/driver_node", ERROR, "failed: joint states are stale",
+                        {"phase": "failed", "cause": "other", **THIS})
+    assert other.outcome.result is RunResult.FAILED and exit_status([other.outcome]) == 1
+
+
+def test_only_runs_that_commanded_a_motion_count_as_moved():
+    monitor = _monitor()
+    _through_planning(monitor)
+    monitor.on_diagnostic("/driver_node", OK, "opening_hand: ...", {"phase": "opening_hand", **THIS})
+    assert not monitor.outcome.moved, "opening an open hand commands nothing"
+    monitor.on_diagnostic("/driver_node", OK, "preshaping_hand: ...",
+                          {"phase": "preshaping_hand", **THIS})
+    assert monitor.outcome.moved
+
+
+def test_the_report_says_per_run_whether_the_tool_was_lifted_held_and_pressed():
+    completed = _ended("Press Drill", 1, RunResult.COMPLETED).outcome
+    completed.judgement = Judgement.from_values(JUDGED)
+    completed.overlay_file = "overlay_frame1_press_drill.png"
+    refused = _ended("Hold Drill", 1, RunResult.REFUSED).outcome
+    text = format_report([completed, refused], "base_link")
+    assert ("simulated cell     tool lifted yes, held no, functional part pressed no (lowest "
+            "lift 0.061 m, pressed in 40% of the hold): tool slipped 0.031 m") in text
+    assert "overlay            overlay_frame1_press_drill.png" in text
+    table = text.split("Runs:\n", 1)[1].splitlines()
+    assert table[0].split()[:6] == ["frame", "task", "result", "lifted", "held", "pressed"]
+    assert table[1].split()[3:7] == ["completed", "yes", "no", "no"]
+    assert table[2].split()[3:7] == ["refused", "-", "-", "-"]
+    assert ("simulated cell: of 1 runs that moved, 1 lifted the tool, 0 held it for the hold, "
+            "0 pressed the functional part, 0 functional grasps") in text
+    assert exit_status([completed, refused]) == 0, "not lifting is a result, not a failure"
+    data = report_to_json([completed, refused])
+    assert data["runs"][0]["judgement"] == {
+        "task": "press_drill", "lifted": True, "held": False, "pressed": False, "fgs": False,
+        "reason": JUDGED["judgement_reason"], "min_lift_m": 0.061, "slip_m": 0.031,
+        "contact_fraction": 0.4, "held_s": 10.0}
+    assert data["runs"][1]["judgement"] is None and data["judged"].startswith("simulated cell")
+
+
+def test_a_judgement_reads_back_what_the_sim_reports_and_a_malformed_one_is_refused():
+    judged = Judgement("press_drill", True, False, False, False, "tool slipped", 0.0612, 0.0311,
+                       0.4, 10.0)
+    assert Judgement.from_values({k: str(v) for k, v in judged.values().items()}) == \
+        Judgement("press_drill", True, False, False, False, "tool slipped", 0.0612, 0.0311,
+                  0.4, 10.0)
+    with pytest.raises(ValueError, match="lifted"):
+        Judgement.from_values({**JUDGED, "lifted": "maybe"})
+    with pytest.raises(ValueError, match="min_lift_m"):
+        Judgement.from_values({k: v for k, v in JUDGED.items() if k != "min_lift_m"})
+    with pytest.raises(ValueError, match="slip_m"):
+        Judgement.from_values({**JUDGED, "slip_m": "far"})
+
+
+def test_the_world_comes_from_the_command_line_or_the_cell_yaml_and_a_bad_one_is_refused(
+        tmp_path, capsys):
+    import argparse
+
+    from mka_bringup.cell import World, cell_world, main
+    from mka_msgs_py.config import resolve_config
+
+    config = tmp_path / "cell.yaml"
+    config.write_text("cell:\n  ros__parameters:\n    world: fake_arm\n")
+    assert cell_world(config, argparse.Namespace(world=None)) is World.FAKE_ARM
+    assert cell_world(config, argparse.Namespace(world="mujoco")) is World.MUJOCO
+    assert cell_world(resolve_config("cell.yaml"), argparse.Namespace(world=None)) is \
+        World.MUJOCO, "the demo drives the MuJoCo cell"
+    config.write_text("cell:\n  ros__parameters:\n    world: gazebo\n")
+    assert main(["--config", str(config)]) == 2
+    assert "cell.world must be one of ['mujoco', 'fake_arm'], got 'gazebo'" in capsys.readouterr().err
