@@ -149,11 +149,13 @@ def part_ids(seen_tools: Sequence[str], tools: Mapping[str, ToolSpec]) -> dict[s
     return {name: index for index, name in enumerate(names, start=1)}
 
 
-def write_part_mask(out: Path, job: Job, index: int, mask: np.ndarray) -> str:
-    """Write a train ego image's part mask (PNG); returns its path relative to ``train/``."""
-    folder = out / "train" / PART_MASK_DIR / job.affordance / job.tool
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{job.tool}_{job.view[:3]}_{index:04d}.png"
+def write_part_mask(out: Path, image_file: str, mask: np.ndarray) -> str:
+    """Write the part mask of the train ego image ``image_file`` (relative to ``out``, as in
+    the manifest) as ``train/part_masks/<aff>/<tool>/<stem>.png``; returns that path
+    relative to ``train/``."""
+    image = Path(image_file).relative_to("train/Seen/trainset/egocentric")
+    path = out / "train" / PART_MASK_DIR / image.with_suffix(".png")
+    path.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(path), mask):
         raise OSError(f"cannot write {path}")
     return str(path.relative_to(out / "train"))
@@ -225,7 +227,7 @@ def generate(out: Path, config: SimFahConfig = SimFahConfig(), progress=None) ->
                 record = write_image(out, job, index, image, config)
                 if ids and job.split == "train" and job.view == "egocentric":
                     masks[str(Path(record["file"]).relative_to("train"))] = write_part_mask(
-                        out, job, index, renderer.part_mask(image.geom_ids, ids))
+                        out, record["file"], renderer.part_mask(image.geom_ids, ids))
                 folder.append(record)
                 done += 1
                 if progress is not None:
