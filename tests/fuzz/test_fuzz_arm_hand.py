@@ -1,8 +1,8 @@
-"""driver_node, fake_arm_node and hand_node fuzzed through their real callbacks: malformed
-PoseStamped targets, hand gestures/commands (JointState) and FollowJointTrajectory goals
-never raise out of a callback, and never move anything: the driver sends no trajectory
-(armed or disarmed) and plans nothing, the fake arm rejects the goal and starts nothing, the
-hand is sent nothing.
+"""driver_node, fake_arm_node, sim_cell_node and hand_node fuzzed through their real
+callbacks: malformed PoseStamped targets, hand gestures/commands (JointState) and
+FollowJointTrajectory goals never raise out of a callback, and never move anything: the
+driver sends no trajectory (armed or disarmed) and plans nothing, the fake arm and the MuJoCo
+cell reject the goal and start nothing, the hand is sent nothing.
 
 ``inf`` and -0.6 in a hand command are always among the examples: the first once raised
 OverflowError in driver_node and hand_node, the second was rounded to -1 ("hold").
@@ -10,6 +10,7 @@ OverflowError in driver_node and hand_node, the second was rounded to -1 ("hold"
 from __future__ import annotations
 
 import contextlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +25,7 @@ from ros_harness import ros_harness
 
 pytestmark = pytest.mark.ros
 FUZZ = settings.get_profile("fuzz")
+DEMO_RECORDING = Path(__file__).resolve().parents[1] / "fixtures" / "recordings" / "demo"
 
 
 class Calls:
@@ -120,25 +122,39 @@ def test_hand_node_malformed_commands(hand, msg):
     assert hand.diagnostics.level > 0
 
 
-@pytest.fixture(scope="module")
-def fake_arm():
+def _fake_arm_node():
     from mka_ur5_inspire.fake_arm_node import FakeArmNode
 
-    with _node(FakeArmNode) as node:
+    return _node(FakeArmNode)
+
+
+def _sim_cell_node():
+    from mka_sim.sim_cell_node import SimCellNode
+
+    return _node(SimCellNode, recording=str(DEMO_RECORDING), hand_tcp_port=0)
+
+
+@pytest.fixture(scope="module", params=[_fake_arm_node, _sim_cell_node],
+                ids=["fake_arm_node", "sim_cell_node"])
+def arm_stand_in(request):
+    """A node serving the UR driver's trajectory interface (the kinematic fake arm or the
+    MuJoCo cell), its controller's ``start`` recorded."""
+    with request.param() as node:
         node.moves = Calls(node.controller, "start")
         yield node
 
 
 @settings(FUZZ, max_examples=100)
 @given(data=st.data())
-def test_fake_arm_malformed_trajectory_goals(fake_arm, data):
+def test_arm_stand_ins_reject_malformed_trajectory_goals(arm_stand_in, data):
     from control_msgs.action import FollowJointTrajectory
     from rclpy.action import GoalResponse
 
-    current = np.asarray(fake_arm.controller.measured(), dtype=float)
-    trajectory = data.draw(malformed_trajectories(current, fake_arm.config.start_tolerance))
-    fake_arm.moves.calls.clear()
-    response = fake_arm._on_goal(FollowJointTrajectory.Goal(trajectory=trajectory))
-    assert response == GoalResponse.REJECT, fake_arm.diagnostics.message
-    assert fake_arm.moves.calls == []
-    assert fake_arm.diagnostics.level > 0 and "unexpected" not in fake_arm.diagnostics.message
+    node = arm_stand_in
+    current = np.asarray(node.controller.measured(), dtype=float)
+    trajectory = data.draw(malformed_trajectories(current, node.server.config.start_tolerance))
+    node.moves.calls.clear()
+    response = node.server._on_goal(FollowJointTrajectory.Goal(trajectory=trajectory))
+    assert response == GoalResponse.REJECT, node.diagnostics.message
+    assert node.moves.calls == []
+    assert node.diagnostics.level > 0 and "unexpected" not in node.diagnostics.message

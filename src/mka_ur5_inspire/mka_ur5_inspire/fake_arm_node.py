@@ -96,10 +96,6 @@ class FakeArmNode(Node):
     def _refuse_goals(self) -> str | None:
         return "replaying a recording" if self.recording is not None else None
 
-    def _on_goal(self, goal):
-        """The action server's goal callback (fuzz tests call it directly)."""
-        return self.server._on_goal(goal)
-
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         values = {p.name: p.value for p in parameters if p.name in LIVE_PARAMETERS}
         with self._lock:
