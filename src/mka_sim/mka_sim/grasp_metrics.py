@@ -48,7 +48,10 @@ class FgsConfig:
 class FgsResult:
     """``success`` and, when it failed, ``reason`` (the first criterion that failed);
     ``held_s``, ``min_lift_m``, ``contact_fraction`` and ``slip_m`` (highest lift minus
-    the last, m) are the figures the criteria compare."""
+    the last, m) are the figures the criteria compare. The criteria one by one: ``lifted``
+    (every sample at least ``min_lift_m`` up), ``held`` (lifted for the whole ``hold_s``,
+    slipping at most ``max_slip_m``), ``pressed`` (functional contact in at least
+    ``contact_fraction`` of the samples); ``success`` is ``held and pressed``."""
 
     success: bool
     reason: str
@@ -56,6 +59,9 @@ class FgsResult:
     min_lift_m: float
     contact_fraction: float
     slip_m: float = 0.0
+    lifted: bool = False
+    held: bool = False
+    pressed: bool = False
 
 
 def functional_grasp_success(samples: Sequence[HoldSample], config: FgsConfig = FgsConfig()
@@ -69,8 +75,12 @@ def functional_grasp_success(samples: Sequence[HoldSample], config: FgsConfig = 
     lowest = float(lifts.min())
     slip = float(lifts.max() - lifts[-1])
 
+    lifted = lowest >= config.min_lift_m
+    held = lifted and held_s >= config.hold_s - 1e-9 and slip <= config.max_slip_m
+    pressed = contact >= config.contact_fraction
+
     def result(reason: str) -> FgsResult:
-        return FgsResult(not reason, reason, held_s, lowest, contact, slip)
+        return FgsResult(not reason, reason, held_s, lowest, contact, slip, lifted, held, pressed)
 
     if held_s < config.hold_s - 1e-9:
         return result(f"held {held_s:.2f} s < {config.hold_s} s")

@@ -109,9 +109,6 @@ class HoldJudge:
         return self._judge()
 
     def _judge(self) -> Judgement:
-        fgs, config = functional_grasp_success(self._samples, self.fgs), self.fgs
-        lifted = fgs.min_lift_m >= config.min_lift_m
-        held = lifted and fgs.held_s >= config.hold_s - 1e-9 and fgs.slip_m <= config.max_slip_m
-        pressed = fgs.contact_fraction >= config.contact_fraction
-        return Judgement(self.target.task, lifted, held, pressed, fgs.success, fgs.reason,
-                         fgs.min_lift_m, fgs.slip_m, fgs.contact_fraction, fgs.held_s)
+        fgs = functional_grasp_success(self._samples, self.fgs)
+        return Judgement(self.target.task, fgs.lifted, fgs.held, fgs.pressed, fgs.success,
+                         fgs.reason, fgs.min_lift_m, fgs.slip_m, fgs.contact_fraction, fgs.held_s)
