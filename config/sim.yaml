@@ -70,8 +70,6 @@ sim_cell_node:
     grasp_file: grasp.yaml        # grasp_node's file: its gesture table names the functional finger
     hand_tcp_port: 50600          # Modbus TCP port of the hand on 127.0.0.1 (0 = a free port)
     max_catch_up_s: 0.05          # most simulated time one control cycle steps (s)
-    initial_positions: [-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724]  # rad, after every reset
-    settle_s: 0.5                 # simulated time the placed tools settle in a reset
     control_period_s: 0.008       # hand set-point and judge sampling step (simulated s)
     # the UR driver's interface, as fake_arm_node serves it (config/fake_arm.yaml)
     action_name: /scaled_joint_trajectory_controller/follow_joint_trajectory

@@ -29,7 +29,7 @@ from rclpy.action import ActionClient
 from mka_msgs_py.camera_info import camera_info_from_intrinsics
 from mka_msgs_py.contract import BASE_FRAME, FOLLOW_JOINT_TRAJECTORY_ACTION, HAND_ACTUATORS
 from mka_msgs_py.node_tools import camera_qos
-from mka_sim.sim_world import WorldConfig
+from mka_sim.closed_loop import load_closed_loop_config
 from mka_ur5_inspire.arm.sim_backend import HOME_POSITIONS
 from inprocess_nodes import CHECKPOINT, SCENE
 from malformed import (malformed_camera_infos, malformed_hand_commands, malformed_images,
@@ -84,7 +84,7 @@ def _burst(strategy):
        trajectories=_burst(malformed_trajectories(np.array(HOME_POSITIONS),
                                                    0.05)),
        sim_trajectories=_burst(malformed_trajectories(
-           np.array(WorldConfig().initial_positions), 0.05)))
+           np.array(load_closed_loop_config().initial_arm), 0.05)))
 def test_malformed_bursts_over_dds(colors, infos, tasks, keypoints, poses, gestures,
                                    trajectories, sim_trajectories):
     # the two commands that crashed nodes in the field, always in the burst

@@ -19,14 +19,14 @@ from mka_ur5_inspire.arm.ros.ur_driver_backend import RosUrDriverBackend, RosUrD
 from mka_ur5_inspire.hand.factory import HandConfig, open_hand
 from mka_ur5_inspire.hand.outcomes import HandOutcome
 from mka_sim.sim_cell_node import SimCellNode
-from mka_sim.sim_world import WorldConfig
+from mka_sim.closed_loop import load_closed_loop_config
 from ros_harness import ros_harness, wait_for
 
 pytestmark = pytest.mark.ros
 
 REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "tests" / "fixtures" / "recordings" / "demo"
-START = np.array(WorldConfig().initial_positions)
+START = np.array(load_closed_loop_config().initial_arm)  # sim_cell_node's start after a reset
 STEP = np.array([0.1, -0.05, 0.08, 0.0, 0.0, 0.1])
 
 

@@ -3,6 +3,7 @@ judgement of an attempt (an oracle grasp through the closed loop's own code, and
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,8 +36,9 @@ def write_placements(folder: Path, frames: list[dict]) -> Path:
 
 def world_for(recording: Path, initial=None) -> SimCellWorld:
     judging = load_closed_loop_config()
-    config = WorldConfig(initial_positions=initial or WorldConfig().initial_positions)
-    return SimCellWorld(load_placements(recording), config, judging, load_gestures())
+    if initial is not None:
+        judging = replace(judging, initial_arm=tuple(initial))
+    return SimCellWorld(load_placements(recording), WorldConfig(), judging, load_gestures())
 
 
 def test_a_recording_without_placements_is_refused_with_the_reason(tmp_path):
@@ -71,7 +73,7 @@ def test_the_tool_stands_where_the_recording_placed_it_in_every_frame(demo_world
             pose = demo_world.tool_pose(tool)
             np.testing.assert_allclose(pose[:3, 3], np.array(entry["pose_base"])[:3, 3], atol=2e-3)
             np.testing.assert_allclose(pose[:3, :3], np.array(entry["pose_base"])[:3, :3], atol=2e-2)
-        np.testing.assert_allclose(demo_world.arm_positions(), WorldConfig().initial_positions,
+        np.testing.assert_allclose(demo_world.arm_positions(), load_closed_loop_config().initial_arm,
                                    atol=1e-6)
 
 

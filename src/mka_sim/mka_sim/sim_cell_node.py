@@ -13,7 +13,7 @@ Like URSim for the UR driver: driver_node runs unchanged against it, as on hardw
 - **World**: the tools where frame ``frame_index`` of ``recording`` (an ``mka-sim-record``
   recording, the one fake_camera_node replays) placed them. ``frame_index`` and ``task``
   are applied when set: setting either resets the world (tools at that placement, arm at
-  ``initial_positions``, hand open) and names the task whose attempt is judged; a bad
+  the closed loop's ``initial_arm``, hand open) and names the task whose attempt is judged; a bad
   value is refused with the reason and the world stays as it was.
 - **Judgement** (:mod:`mka_sim.hold_judge`, the closed loop's metrics and the ``fgs``
   settings of the ``mka_sim_eval`` section of ``eval_config``): reported on /diagnostics
@@ -100,7 +100,7 @@ class SimCellNode(Node):
         self._lock = self.world.lock
         self._reset_stamp_ns = 0
         self._reset(config.frame_index, config.task)  # a bad start-up value ends the node
-        self.controller = ScaledController(UR_JOINTS, world_config.initial_positions,
+        self.controller = ScaledController(UR_JOINTS, self.world.initial_positions,
                                            self.interface.defaults, self.world.arm)
         self.server = ControllerServer(self, self.interface, self.controller, self.diagnostics,
                                        self._lock, on_goal_event=self._on_goal_event,
@@ -139,7 +139,7 @@ class SimCellNode(Node):
                     if not isinstance(task, str):
                         raise ValueError(f"task must be a string, got {task!r}")
                     self._reset(frame, task)  # checks first: a refusal changes nothing
-                    self.server.reset(self.world.config.initial_positions)
+                    self.server.reset(self.world.initial_positions)
                     self.diagnostics.report(OK, f"world reset to placement {frame}"
                                             f"{f', judging {self.world.task}' if task else ''}")
             except (PlacementError, ToolSpecError, GestureError, ValueError, TypeError) as error:

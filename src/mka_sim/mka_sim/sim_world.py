@@ -7,8 +7,9 @@ The pure core of sim_cell_node (no rclpy). :class:`SimCellWorld` owns:
   (:class:`~mka_ur5_inspire.arm.scaled_controller.ScaledController`);
 - :class:`~.hand_bank.MujocoHandBank`, the Inspire registers of the simulated hand;
 - the placements of the recording (:mod:`.recorded_placements`): :meth:`SimCellWorld.reset`
-  puts the tools where frame ``k`` saw them, the arm at its initial joints and the hand
-  open, and lets the tools settle;
+  puts the tools where frame ``k`` saw them, the arm at the closed loop's ``initial_arm``
+  and the hand open, and lets the tools settle for the closed loop's ``settle_s`` (one
+  start for mka-sim-eval's trials and this world);
 - :class:`~.hold_judge.HoldJudge`, the judgement of each attempt.
 
 :meth:`SimCellWorld.advance` steps physics in control periods (the hand's set-points move
@@ -57,13 +58,9 @@ class MujocoArmPlant:
 
 @dataclass(frozen=True)
 class WorldConfig:
-    """initial_positions: arm joints after every reset (rad, UR_JOINTS order; the closed
-    loop's start: flange at (0.3, 0, 0.6) m, hand down, clear of the tools); settle_s:
-    simulated time the placed tools settle in a reset; control_period_s: how often the
-    hand's set-points move and the judge may sample, simulated s."""
+    """control_period_s: how often the hand's set-points move and the judge may sample,
+    simulated s."""
 
-    initial_positions: tuple = (-0.3724, -1.9424, 1.4158, -1.0442, -1.5708, -0.3724)
-    settle_s: float = 0.5
     control_period_s: float = 0.008
 
 
@@ -71,19 +68,22 @@ class SimCellWorld:
     """The simulated cell for the tools of ``placements`` (module docstring).
 
     ``judging``: the closed loop's configuration (``fgs``, ``sample_period_s``,
-    ``min_contact_force_n``, ``scene``); ``gestures``: the grasp_node gesture table (the
-    task's functional finger).
+    ``min_contact_force_n``, ``scene``, and the start of every reset: ``initial_arm``,
+    ``settle_s``); ``gestures``: the grasp_node gesture table (the task's functional finger).
     """
 
     def __init__(self, placements: RecordedPlacements, config: WorldConfig,
                  judging: ClosedLoopConfig, gestures: GestureTable,
                  hand: HandBankConfig = HandBankConfig()) -> None:
-        if len(config.initial_positions) != 6:
-            raise ValueError(f"initial_positions needs 6 joint values (rad), got "
-                             f"{list(config.initial_positions)}")
-        if not config.control_period_s > 0.0 or config.settle_s < 0.0:
+        if len(judging.initial_arm) != 6:
+            raise ValueError(f"initial_arm needs 6 joint values (rad), got "
+                             f"{list(judging.initial_arm)}")
+        if not config.control_period_s > 0.0 or judging.settle_s < 0.0:
             raise ValueError("control_period_s must be > 0 and settle_s >= 0")
         self.placements, self.config, self.gestures = placements, config, gestures
+        self.initial_positions = tuple(judging.initial_arm)
+        """Arm joints after every reset (rad, UR_JOINTS order)."""
+        self._settle_s = judging.settle_s
         self.lock = threading.RLock()
         self.tools = load_tools(judging.scene.tools_file or None)
         unknown = [tool for tool in placements.tools if tool not in self.tools]
@@ -126,11 +126,11 @@ class SimCellWorld:
             now = physics.data.time
             mujoco.mj_resetData(physics.model, physics.data)
             physics.data.time = now  # simulated time stays monotonic across resets
-            physics.set_arm(self.config.initial_positions)
+            physics.set_arm(self.initial_positions)
             self.hand.reset()
             for tool, pose in poses.items():
                 physics.set_tool_pose(tool, pose)
-            self._step(self.config.settle_s, observe=False)
+            self._step(self._settle_s, observe=False)
             rest = float(physics.data.body(target.tool).xipos[2]) if target else 0.0
             self.judge.reset(target, rest)
             self._goal_running = False
