@@ -120,8 +120,7 @@ class MujocoHandBank(RegisterBank):
     def force_reached(self) -> np.ndarray:
         """Per actuator: closing and pressing at FORCE_SET, or blocked (module docstring)."""
         closing = self.targets < self.measured_units() - self.config.reached_tolerance
-        torque = np.abs(self.physics.hand_forces()) / self._geometry.force_limit
-        blocked = (torque >= self.config.blocked_torque_fraction) & \
+        blocked = (self.physics.hand_torque_fractions() >= self.config.blocked_torque_fraction) & \
             (np.abs(self.physics.hand_velocities()) < self.config.blocked_velocity)
         return closing & ((self.forces() >= self.force_limits) | blocked)
 
@@ -150,8 +149,7 @@ class MujocoHandBank(RegisterBank):
         if name == "FORCE_ACT":
             return [int(round(min(v, 32767))) for v in self.forces()]
         if name == "CURRENT":
-            torque = np.abs(self.physics.hand_forces()) / self._geometry.force_limit
-            return [int(round(1000 * t)) for t in torque]
+            return [int(round(1000 * t)) for t in self.physics.hand_torque_fractions()]
         if name == "STATUS":
             return self.status()
         if name == "ERROR":

@@ -53,8 +53,7 @@ def fingers_settled(physics: CellPhysics, config: HandPortConfig) -> bool:
     ``force_reached_fraction`` of the servo force limit while slower than ``creep_velocity``
     (blocked by a part that gives way slowly, not accelerating through free space)."""
     speed = np.abs(physics.hand_velocities())
-    pressing = (np.abs(physics.hand_forces())
-                >= config.force_reached_fraction * physics.scene.config.hand.force_limit)
+    pressing = physics.hand_torque_fractions() >= config.force_reached_fraction
     return bool(np.all((speed < config.settle_velocity)
                        | (pressing & (speed < config.creep_velocity))))
 

@@ -62,6 +62,11 @@ class CellPhysics:
         """Servo torques of the hand actuators (N·m, ``HAND_ACTUATORS`` order)."""
         return self.data.actuator_force[self._hand_ctrl].copy()
 
+    def hand_torque_fractions(self) -> np.ndarray:
+        """|servo torque| of each hand actuator as a share of the servos' torque limit
+        (``HandGeometry.force_limit``; 1 = pushing as hard as it can)."""
+        return np.abs(self.hand_forces()) / self.scene.config.hand.force_limit
+
     def hand_velocities(self) -> np.ndarray:
         """Velocities of the hand actuators' joints (rad/s, ``HAND_ACTUATORS`` order)."""
         return self.data.qvel[self._hand_dof].copy()
