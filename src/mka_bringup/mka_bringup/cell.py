@@ -45,7 +45,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+from rcl_interfaces.srv import SetParametersAtomically
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
@@ -186,7 +186,7 @@ class CellSupervisor(Node):
         self._task_pub = self.create_publisher(String, TASK_TOPIC, task_qos())
         self._enable = self.create_client(SetBool, f"{self.config.driver_node}/enable_motion")
         self._camera_parameters = self.create_client(
-            SetParameters, f"{self.config.camera_node}/set_parameters")
+            SetParametersAtomically, f"{self.config.camera_node}/set_parameters_atomically")
         self._sim_parameters = self.create_client(
             SetParametersAtomically, f"{self.config.sim_node}/set_parameters_atomically") \
             if self.world is World.MUJOCO else None
@@ -282,20 +282,29 @@ class CellSupervisor(Node):
         frames = self.camera_state.get("frames")
         return None if frames is None else int(frames)
 
+    def _set_parameters(self, client, values: dict[str, Any], timeout_s: float,
+                        error: type[Exception], what: str) -> int:
+        """Set ``values`` at once on the node behind ``client`` (its
+        set_parameters_atomically service); returns the ROS time (ns) just before the
+        request. Raises ``error`` saying ``what`` was asked and why it was not done."""
+        if not client.wait_for_service(timeout_sec=timeout_s):
+            raise error(f"{client.srv_name} not available")
+        requested_ns = self.get_clock().now().nanoseconds
+        future = client.call_async(SetParametersAtomically.Request(parameters=[
+            Parameter(name, value=value).to_parameter_msg() for name, value in values.items()]))
+        if not wait_until(self, future.done, timeout_s):
+            raise error(f"{what}: no answer")
+        result = future.result().result
+        if not result.successful:
+            raise error(f"{what}: refused: {result.reason}")
+        return requested_ns
+
     def serve_frame(self, index: int, timeout_s: float) -> int:
         """Have fake_camera_node serve recorded frame ``index``; returns the stamp (ns) from
         which on it serves it (``serving_since_ns``). Raises :class:`FrameNotServed`."""
-        if not self._camera_parameters.wait_for_service(timeout_sec=timeout_s):
-            raise FrameNotServed(f"{self._camera_parameters.srv_name} not available")
-        requested_ns = self.get_clock().now().nanoseconds
-        request = SetParameters.Request(
-            parameters=[Parameter("frame_index", value=index).to_parameter_msg()])
-        future = self._camera_parameters.call_async(request)
-        if not wait_until(self, future.done, timeout_s):
-            raise FrameNotServed(f"fake_camera_node did not answer frame_index {index}")
-        (result,) = future.result().results
-        if not result.successful:
-            raise FrameNotServed(f"fake_camera_node refused frame_index {index}: {result.reason}")
+        requested_ns = self._set_parameters(self._camera_parameters, {"frame_index": index},
+                                            timeout_s, FrameNotServed,
+                                            f"fake_camera_node, frame_index {index}")
 
         def serving() -> Optional[int]:  # this selection's report: started after the request
             state = self.camera_state
@@ -311,23 +320,11 @@ class CellSupervisor(Node):
         """Reset the MuJoCo world to placement ``frame``, judging ``task``; returns the ROS
         time (ns) just before the request (the reset's report carries a later stamp).
         Raises :class:`WorldNotReset`."""
-        client = self._sim_parameters
-        if client is None:
+        if self._sim_parameters is None:
             raise WorldNotReset(f"cell.world is {self.world.value}: there is no MuJoCo world")
-        if not client.wait_for_service(timeout_sec=timeout_s):
-            raise WorldNotReset(f"{client.srv_name} not available")
-        requested_ns = self.get_clock().now().nanoseconds
-        request = SetParametersAtomically.Request(parameters=[
-            Parameter("frame_index", value=frame).to_parameter_msg(),
-            Parameter("task", value=task).to_parameter_msg()])
-        future = client.call_async(request)
-        if not wait_until(self, future.done, timeout_s):
-            raise WorldNotReset(f"sim_cell_node did not answer the reset to frame {frame}")
-        result = future.result().result
-        if not result.successful:
-            raise WorldNotReset(f"sim_cell_node refused frame {frame}, task {task!r}: "
-                                f"{result.reason}")
-        return requested_ns
+        return self._set_parameters(self._sim_parameters, {"frame_index": frame, "task": task},
+                                    timeout_s, WorldNotReset,
+                                    f"sim_cell_node, reset to frame {frame}, task {task!r}")
 
     def judgement_after(self, reset_ns: int, after_ns: int, timeout_s: float
                         ) -> Optional[Judgement]:
