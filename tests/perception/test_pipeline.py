@@ -1,6 +1,8 @@
 """KeypointPredictor end to end on a synthetic RGB-D tabletop scene (tiny model)."""
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -66,6 +68,9 @@ def test_hole_at_a_keypoint_gives_invalid_prediction_with_reason():
     predictor = KeypointPredictor(PredictorConfig(), lifting=LiftingConfig(window_px=0),
                                   model=tiny_model(merge_radius_px=2.0))
     first = predictor.predict(SCENE.rgb, SCENE.depth_m, SCENE.intrinsics, "press drill")
+    # the same object masks again: a hole on the RANSAC sampling grid could otherwise move
+    # the plane and the regions by a pixel, and with them the candidates
+    predictor.mask_source = SimpleNamespace(masks=lambda rgb, depth_m, intrinsics: first.masks)
     depth = SCENE.depth_m.copy()
     u, v = first.pixels[1].astype(int)
     depth[v, u] = np.nan                     # one-pixel hole under the little finger
