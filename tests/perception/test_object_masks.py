@@ -107,6 +107,7 @@ def test_sam_checkpoint_errors(tmp_path):
 
 def one_at_a_time_ransac(points, threshold, iterations, rng):
     """The plane hypothesis RANSAC keeps, scored one hypothesis at a time (reference)."""
+    from mka_perception.masks.depth_masks import refine_plane
     best_count, best = -1, None
     for _ in range(iterations):
         sample = points[rng.choice(len(points), 3, replace=False)]
@@ -119,11 +120,7 @@ def one_at_a_time_ransac(points, threshold, iterations, rng):
         if count > best_count:
             best_count, best = count, (normal, -normal @ sample[0])
     normal, offset = best
-    inliers = points[np.abs(points @ normal + offset) < threshold]
-    centroid = inliers.mean(axis=0)
-    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][-1]
-    offset = -normal @ centroid
-    return (normal, offset) if offset > 0 else (-normal, -offset)
+    return refine_plane(points[np.abs(points @ normal + offset) < threshold])
 
 
 @pytest.mark.parametrize("block", [1, 7, 8, 200])
@@ -137,3 +134,21 @@ def test_batched_ransac_scoring_keeps_the_hypothesis_scored_one_at_a_time(block)
     normal, offset = fit_plane_ransac(points, 0.008, 60, np.random.default_rng(0), block=block)
     np.testing.assert_array_equal(normal, expected[0])
     assert offset == expected[1]
+    points32 = points.astype(np.float32)                 # float32 points, as the mask source
+    normal32, offset32 = fit_plane_ransac(points32, 0.008, 60, np.random.default_rng(0), block=block)
+    expected32 = one_at_a_time_ransac(points32, 0.008, 60, np.random.default_rng(0))
+    np.testing.assert_allclose(normal32, expected32[0], atol=1e-6)
+    assert normal32.dtype == np.float64 and abs(offset32 - expected32[1]) < 1e-6
+
+
+def test_refined_plane_is_the_least_squares_plane_with_the_camera_on_its_positive_side():
+    from mka_perception.masks.depth_masks import refine_plane
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(-0.2, 0.2, (400, 2))
+    points = np.column_stack([xy, 0.6 + 0.1 * xy[:, 0] + rng.normal(0, 1e-4, 400)])
+    normal, offset = refine_plane(points)
+    centred = points - points.mean(axis=0)
+    expected = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    np.testing.assert_allclose(abs(normal @ expected), 1.0, atol=1e-12)
+    assert offset > 0 and np.isclose(np.linalg.norm(normal), 1.0)
+    assert np.abs(points @ normal + offset).max() < 1e-3

@@ -52,11 +52,23 @@ class DepthMaskConfig:
 
 
 def pixel_rays(intrinsics: Intrinsics, height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
-    """``x / z`` per column ``(W,)`` and ``y / z`` per row ``(H,)`` of the camera rays; a
+    """``x / z`` per column ``(W,)`` and ``y / z`` per row ``(H,)`` of the camera rays
+    (float32, the precision of the depth image); a
     pixel's point is ``depth * (rx[u], ry[v], 1)``. Lens distortion is ignored, which only
     matters for segmentation at the image borders."""
-    return ((np.arange(width) - intrinsics.cx) / intrinsics.fx,
-            (np.arange(height) - intrinsics.cy) / intrinsics.fy)
+    return (((np.arange(width) - intrinsics.cx) / intrinsics.fx).astype(np.float32),
+            ((np.arange(height) - intrinsics.cy) / intrinsics.fy).astype(np.float32))
+
+
+def refine_plane(inliers: np.ndarray) -> tuple[np.ndarray, float]:
+    """Least-squares plane ``n . p + d = 0`` through ``inliers`` ``(P, 3)``: ``n`` is the
+    eigenvector of the smallest eigenvalue of their 3x3 scatter (float64), ``d > 0``."""
+    inliers = np.asarray(inliers, dtype=np.float64)
+    centroid = inliers.mean(axis=0)
+    centred = inliers - centroid
+    normal = np.linalg.eigh(centred.T @ centred)[1][:, 0]
+    offset = -normal @ centroid
+    return (normal, offset) if offset > 0 else (-normal, -offset)
 
 
 def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
@@ -65,24 +77,25 @@ def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
 
     ``iterations`` hypotheses, each through 3 distinct points drawn in turn from ``rng``;
     the first one with the most points closer than ``threshold`` wins and is refined by
-    least squares (SVD) on its inliers. The inlier counts are evaluated ``block``
-    hypotheses at a time as one ``(block, P)`` residual matrix, which stays in the CPU
-    cache (the counts are those of one hypothesis at a time).
+    least squares (:func:`refine_plane`) on its inliers. Hypotheses are scored in the
+    points' dtype (float32 points: half the memory traffic), ``block`` hypotheses at a
+    time as one ``(block, P)`` residual matrix, which stays in the CPU cache (the counts
+    are those of one hypothesis at a time).
     """
     if len(points) < 3:
         raise NoObjectError(f"only {len(points)} valid depth points: cannot fit the support plane")
     samples = points[np.array([rng.choice(len(points), 3, replace=False)
                                for _ in range(iterations)])]          # (iterations, 3, 3)
     normals = np.cross(samples[:, 1] - samples[:, 0], samples[:, 2] - samples[:, 0])
-    norms = np.array([np.linalg.norm(normal) for normal in normals])
+    norms = np.linalg.norm(normals, axis=1)
     usable = norms >= 1e-12
     if not usable.any():
         raise NoObjectError("RANSAC found no support plane (degenerate depth)")
     normals, samples = normals[usable] / norms[usable, None], samples[usable]
-    offsets = np.array([normal @ sample[0] for normal, sample in zip(normals, samples)])
+    offsets = np.einsum("ij,ij->i", normals, samples[:, 0])
     columns = np.ascontiguousarray(points.T)                           # (3, P)
     counts = np.empty(len(normals), dtype=np.int64)
-    residuals = np.empty((min(block, len(normals)), len(points)))
+    residuals = np.empty((min(block, len(normals)), len(points)), dtype=points.dtype)
     inside = np.empty(residuals.shape, dtype=bool)
     for first in range(0, len(normals), block):
         rows = slice(first, first + block)
@@ -93,12 +106,7 @@ def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
         np.less(residual, threshold, out=near)
         counts[rows] = [np.count_nonzero(row) for row in near]   # 1-D counts are SIMD
     best = int(np.argmax(counts))
-    normal, offset = normals[best], -offsets[best]
-    inliers = points[np.abs(points @ normal + offset) < threshold]
-    centroid = inliers.mean(axis=0)
-    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][-1]
-    offset = -normal @ centroid
-    return (normal, offset) if offset > 0 else (-normal, -offset)
+    return refine_plane(points[np.abs(points @ normals[best] - offsets[best]) < threshold])
 
 
 class DepthMaskSource:
@@ -122,8 +130,9 @@ class DepthMaskSource:
                            axis=-1)[coarse_usable]
         normal, offset = fit_plane_ransac(sampled, c.plane_threshold_m, c.ransac_iterations,
                                           np.random.default_rng(c.seed))
-        height = normal[0] * ray_x[None, :] + normal[1] * ray_y[:, None]  # > 0 on the camera
-        height += normal[2]                                                # side, in place
+        n_x, n_y, n_z = normal.astype(depth_m.dtype)                      # float32 depth: float32
+        height = n_x * ray_x[None, :] + n_y * ray_y[:, None]   # height > 0 on the camera side,
+        height += n_z                                           # computed in place
         with np.errstate(invalid="ignore"):
             np.multiply(depth_m, height, out=height)
         height += offset
