@@ -110,34 +110,47 @@ def test_pca_stops_once_converged_with_the_axes_of_the_full_iteration():
     rows = torch.randn(500, 64, generator=generator, dtype=torch.float64) * scales
     centred = rows - rows.mean(0)
     calls = []
-    original = torch.linalg.qr
+    original = np.linalg.qr
 
     def counting_qr(*args, **kwargs):
         calls.append(1)
         return original(*args, **kwargs)
 
-    torch.linalg.qr, steps = counting_qr, {}
+    np.linalg.qr, steps = counting_qr, {}
     try:
-        for tolerance in (1e-13, 0.0):
+        for tolerance in (None, 1e-13, 0.0):
             calls.clear()
             steps[tolerance] = (top_principal_axes(centred, 3, tolerance=tolerance), len(calls))
+            calls.clear()
+            steps[tolerance, "float32"] = (top_principal_axes(centred.float(), 3, tolerance=tolerance),
+                                           len(calls))
     finally:
-        torch.linalg.qr = original
+        np.linalg.qr = original
     (early, early_qr), (full, full_qr) = steps[1e-13], steps[0.0]
     assert full_qr == 31 and early_qr < 15               # 30 steps + the start basis
     torch.testing.assert_close(torch.abs(early.T @ full), torch.eye(3, dtype=torch.float64),
                                atol=1e-12, rtol=0)
+    # the default tolerance follows the rows' precision: float64 rows go to ~1e-12 as
+    # above, float32 rows stop sooner at axes as good as their covariance
+    default, default_qr = steps[None]
+    torch.testing.assert_close(torch.abs(default.T @ full), torch.eye(3, dtype=torch.float64),
+                               atol=1e-12, rtol=0)
+    single, single_qr = steps[None, "float32"]
+    assert single.dtype == torch.float32 and single_qr < default_qr
+    torch.testing.assert_close(torch.abs(single.double().T @ full),
+                               torch.eye(3, dtype=torch.float64), atol=1e-5, rtol=0)
 
 
 def test_single_threaded_holds_blas_and_torch_at_one_thread_and_restores_them():
     from threadpoolctl import threadpool_info
     from mka_perception.model.candidates import single_threaded
-    before_torch = torch.get_num_threads()
+    import cv2
+    before_torch, before_cv = torch.get_num_threads(), cv2.getNumThreads()
     before = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()}
     for _ in range(2):                                   # the library list is found once
         with single_threaded():
-            assert torch.get_num_threads() == 1
+            assert torch.get_num_threads() == 1 and cv2.getNumThreads() == 1
             assert all(lib["num_threads"] == 1 for lib in threadpool_info()
                        if lib["user_api"] == "blas")
-        assert torch.get_num_threads() == before_torch
+        assert torch.get_num_threads() == before_torch and cv2.getNumThreads() == before_cv
         assert {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()} == before

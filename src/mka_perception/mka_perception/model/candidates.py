@@ -12,6 +12,7 @@ always has ``N = S * J`` slots with a validity mask: nothing is padded with copi
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
@@ -86,43 +87,51 @@ def sample_features(feature_map: torch.Tensor, pixels: np.ndarray,
 
 
 def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
-                       oversample: int = 5, tolerance: float = 1e-13) -> torch.Tensor:
-    """``(C, dims)`` top principal axes of centred rows ``(P, C)``, in decreasing variance.
+                       oversample: int = 5, tolerance: float | None = None) -> torch.Tensor:
+    """``(C, dims)`` top principal axes of centred rows ``(P, C)``, in decreasing variance,
+    in the dtype and on the device of ``centred``.
 
-    Deterministic subspace iteration on the covariance (only ``dims`` axes are needed, a
-    full eigendecomposition of a 768x768 matrix costs ~10x more on the CPU) with a
+    The covariance is formed in the rows' own precision (on the CPU by numpy, which runs
+    ``X^T X`` as a symmetric rank-k update: half the work). Only ``dims`` axes are needed
+    (a full eigendecomposition of a 512x512 matrix costs ~5x the covariance on the CPU), so
+    they come from a deterministic subspace iteration on it, in float64 on the CPU, with a
     Rayleigh-Ritz step on every basis. It stops at the first basis whose top ``dims`` Ritz
-    pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max`` (converged to
-    rounding: more steps would not move the axes beyond ~1e-12), or after ``iterations``
-    steps. Each axis is defined up to its sign.
+    pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max``, or after
+    ``iterations`` steps. ``tolerance`` None = ``10 * eps`` of the rows' dtype: the
+    covariance itself is not known more precisely (float32 features: ~1e-6; float64:
+    ~2e-15), so more steps would not move the axes. Each axis is defined up to its sign.
     """
-    if centred.device.type == "cpu":   # numpy runs X^T X as a symmetric rank-k update: half the work
+    if centred.device.type == "cpu":
         rows = centred.detach().numpy()
-        covariance = torch.from_numpy(rows.T @ rows)
+        covariance = (rows.T @ rows).astype(np.float64, copy=False)
     else:
-        covariance = centred.T @ centred
+        covariance = (centred.T @ centred).double().cpu().numpy()
+    if tolerance is None:
+        tolerance = 10.0 * float(torch.finfo(centred.dtype).eps)
     channels = covariance.shape[0]
     width = min(channels, dims + oversample)
     keep = min(dims, width)
-    basis = torch.linalg.qr(torch.cos(torch.arange(channels * width, dtype=covariance.dtype)
-                                      .reshape(channels, width) * 0.618).to(covariance))[0]
+    basis = np.linalg.qr(np.cos(np.arange(channels * width, dtype=np.float64)
+                                .reshape(channels, width) * 0.618))[0]
     for step in range(iterations + 1):
         product = covariance @ basis                                   # C B
-        values, ritz = torch.linalg.eigh(basis.T @ product)            # ascending
+        values, ritz = np.linalg.eigh(basis.T @ product)               # ascending
         axes = basis @ ritz[:, -keep:]
-        residual = torch.linalg.vector_norm(product @ ritz[:, -keep:] - axes * values[-keep:],
-                                            dim=0)
-        if step == iterations or bool((residual <= tolerance * values[-1].abs()).all()):
+        residual = np.linalg.norm(product @ ritz[:, -keep:] - axes * values[-keep:], axis=0)
+        if step == iterations or bool((residual <= tolerance * abs(values[-1])).all()):
             break
-        basis = torch.linalg.qr(product)[0]
-    return axes.flip(-1)
+        basis = np.linalg.qr(product)[0]
+    return torch.from_numpy(np.ascontiguousarray(axes[:, ::-1])).to(centred)
 
 
 def pca_feature_map(feature_map: torch.Tensor, dims: int) -> torch.Tensor:
-    """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes."""
+    """``(C, h, w)`` -> ``(dims, h, w)``: the map projected on its top principal axes, in the
+    map's precision but at least float32 (float32 features: covariance and projection in
+    float32, as accurate as the features; half-precision maps are promoted)."""
     h, w = feature_map.shape[1:]
-    rows = flatten_feature_map(feature_map.detach()).double()   # one float64 copy, centred in place
-    centred = rows.sub_(rows.mean(dim=0, keepdim=True))
+    rows = flatten_feature_map(feature_map.detach())
+    rows = rows.to(torch.promote_types(rows.dtype, torch.float32))
+    centred = rows - rows.mean(dim=0, keepdim=True)
     return (centred @ top_principal_axes(centred, dims)).reshape(h, w, -1).permute(2, 0, 1)
 
 
@@ -180,15 +189,25 @@ def _thread_pools() -> ThreadpoolController:
 
 @contextmanager
 def single_threaded() -> Iterator[None]:
-    """Run small linear algebra on one thread: on a busy 2-core CPU, thread hand-offs cost
-    10-30x the work itself for 512x8 products and 4096x3 K-means."""
-    threads = torch.get_num_threads()
+    """Run small linear algebra on one thread per caller (torch, BLAS/OpenMP and OpenCV's
+    own pool): on a busy 2-core CPU, thread hand-offs cost 10-30x the work itself for
+    512x8 products and 4096x3 K-means, and the regions' workers are the parallelism."""
+    threads, cv_threads = torch.get_num_threads(), cv2.getNumThreads()
     torch.set_num_threads(1)
+    cv2.setNumThreads(1)
     try:
         with _thread_pools().limit(limits=1):
             yield
     finally:
+        cv2.setNumThreads(cv_threads)
         torch.set_num_threads(threads)
+
+
+@lru_cache(maxsize=None)
+def _region_pool(workers: int) -> ThreadPoolExecutor:
+    """A process-wide pool of ``workers`` threads for the per-region K-means (OpenCV and
+    torch release the GIL, so the regions of one image run side by side)."""
+    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="mka-lmsc")
 
 
 def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
@@ -196,30 +215,29 @@ def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
     """Candidates for one image from its ``(C, h, w)`` features and ``(S', H, W)`` masks.
 
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
-    not larger.
+    not larger. The PCA runs on torch's threads; the regions are then clustered on as many
+    threads (each single-threaded inside), in region order.
     """
-    with single_threaded():
-        return _propose(feature_map, regions, config)
-
-
-def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
     if regions.shape[0] > config.num_regions:
         raise ValueError(f"{regions.shape[0]} regions given, the model takes {config.num_regions}")
+    workers = max(1, min(torch.get_num_threads(), len(regions)))
+    with single_threaded():
+        reduced_map = pca_feature_map(feature_map, config.pca_dims)
+        found = list(_region_pool(workers).map(
+            lambda mask: _region_candidates(reduced_map, mask, config), regions))
     slots, per_region = config.num_candidates, config.clusters_per_region
     pixels = np.zeros((slots, 2))
     valid = np.zeros(slots, dtype=bool)
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
-    reduced_map = pca_feature_map(feature_map, config.pca_dims)
-    for index, mask in enumerate(regions):
-        found, centroid = _region_candidates(reduced_map, mask, config)
+    for index, (region_pixels, centroid) in enumerate(found):
         start = index * per_region
-        pixels[start:start + len(found)] = found
-        valid[start:start + len(found)] = True
-        from_centroid[start:start + len(found)] = centroid
+        pixels[start:start + len(region_pixels)] = region_pixels
+        valid[start:start + len(region_pixels)] = True
+        from_centroid[start:start + len(region_pixels)] = centroid
     kept: list[np.ndarray] = []
     for slot in np.flatnonzero(valid):
         if any(np.hypot(*(pixels[slot] - other)) <= config.merge_radius_px for other in kept):
