@@ -32,3 +32,28 @@ def test_fusion_is_per_pixel_before_the_multiscale_sum():
 def test_multi_scale_of_a_constant_map_is_three_times_it():
     f = torch.full((1, 2, 6, 8), 1.5)
     torch.testing.assert_close(multi_scale(f), torch.full((1, 2, 6, 8), 4.5))
+
+
+@pytest.mark.parametrize("shape", [(1, 5, 32, 32), (2, 3, 7, 5), (1, 4, 1, 3)])
+def test_multi_scale_equals_resizing_the_map_up_and_down_and_back(shape):
+    import torch.nn.functional as F
+
+    def resize(x, size):
+        return F.interpolate(x, size=size, mode="bilinear", align_corners=False)
+
+    f = torch.randn(*shape, generator=torch.Generator().manual_seed(0))
+    h, w = shape[-2:]
+    expected = (f + resize(resize(f, (2 * h, 2 * w)), (h, w))
+                + resize(resize(f, (max(1, h // 2), max(1, w // 2))), (h, w)))
+    torch.testing.assert_close(multi_scale(f), expected, atol=1e-5, rtol=1e-5)
+    channels_last = f.permute(0, 2, 3, 1).contiguous().permute(0, 3, 1, 2)   # as the MLP gives it
+    torch.testing.assert_close(multi_scale(channels_last), expected, atol=1e-5, rtol=1e-5)
+
+
+def test_multi_scale_trains_after_an_inference_call_of_the_same_size():
+    f = torch.randn(1, 3, 6, 6)
+    with torch.inference_mode():
+        multi_scale(f)                                   # caches the resampling matrices
+    trainable = f.clone().requires_grad_(True)
+    multi_scale(trainable).sum().backward()
+    assert trainable.grad is not None and torch.isfinite(trainable.grad).all()

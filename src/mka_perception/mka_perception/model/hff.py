@@ -9,6 +9,7 @@ All parameters are trainable and saved in the CMKA checkpoint.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Sequence
 
 import torch
@@ -25,16 +26,40 @@ class HFFConfig:
     feature_dim: int = 512
 
 
-def _resize(x: torch.Tensor, size: tuple[int, int]) -> torch.Tensor:
-    return F.interpolate(x, size=size, mode="bilinear", align_corners=False)
+@lru_cache(maxsize=32)
+def round_trip_matrix(size: int, via: int, dtype: torch.dtype = torch.float32,
+                      device: str = "cpu") -> torch.Tensor:
+    """``(size, size)`` matrix of the 1-D linear resampling (``align_corners=False``) of a
+    length-``size`` signal to ``via`` samples and back, built by resampling the identity
+    with ``F.interpolate`` itself. Bilinear resampling is separable, so the 2-D round trip
+    of a map ``f`` ``(h, w)`` is ``R_h f R_w^T``. The cached matrix is an ordinary tensor
+    (never an inference-mode one), so it serves training and inference alike."""
+    with torch.inference_mode(False), torch.no_grad():
+        eye = torch.eye(size, dtype=torch.float64)[None]                  # (1, size, size)
+        there = F.interpolate(eye, size=via, mode="linear", align_corners=False)
+        back = F.interpolate(there, size=size, mode="linear", align_corners=False)
+        return back[0].T.contiguous().to(dtype=dtype, device=device)      # out = R @ in
+
+
+def _round_trip(rows: torch.Tensor, factor_h: torch.Tensor, factor_w: torch.Tensor) -> torch.Tensor:
+    """``R_h f R_w^T`` for channels-last maps ``rows`` ``(B, h, w, D)``."""
+    batch, h, w, depth = rows.shape
+    along_h = (factor_h @ rows.reshape(batch, h, w * depth)).reshape(batch * h, w, depth)
+    return (factor_w @ along_h).reshape(batch, h, w, depth)
 
 
 def multi_scale(f: torch.Tensor) -> torch.Tensor:
-    """``f + f_up + f_down`` for ``f`` of shape ``(B, D, h, w)``."""
+    """``f + f_up + f_down`` for ``f`` of shape ``(B, D, h, w)``: ``f_up`` / ``f_down`` are ``f``
+    bilinearly resampled to twice / half the grid and back (as ``F.interpolate`` does, via
+    :func:`round_trip_matrix`: two small matrix products per term instead of four resizes
+    of the whole map). Returned channels-last in memory, like the MLP output it sums."""
     h, w = f.shape[-2:]
-    f_up = _resize(_resize(f, (2 * h, 2 * w)), (h, w))
-    f_down = _resize(_resize(f, (max(1, h // 2), max(1, w // 2))), (h, w))
-    return f + f_up + f_down
+    key = (f.dtype, str(f.device))
+    rows = f.permute(0, 2, 3, 1)                                          # (B, h, w, D)
+    up = _round_trip(rows, round_trip_matrix(h, 2 * h, *key), round_trip_matrix(w, 2 * w, *key))
+    down = _round_trip(rows, round_trip_matrix(h, max(1, h // 2), *key),
+                       round_trip_matrix(w, max(1, w // 2), *key))
+    return (rows + up + down).permute(0, 3, 1, 2)
 
 
 class HierarchicalFeatureFusion(nn.Module):
