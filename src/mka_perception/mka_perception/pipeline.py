@@ -162,10 +162,10 @@ class _SeenFrame:
 def square_crop(mask: np.ndarray, margin: float) -> tuple[int, int, int, int]:
     """``(x0, y0, x1, y1)`` square box around ``mask`` grown by ``margin``, inside the image."""
     height, width = mask.shape
-    rows, cols = np.nonzero(mask)
-    side = int(np.ceil(max(np.ptp(cols) + 1, np.ptp(rows) + 1) * (1.0 + 2.0 * margin)))
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    side = int(np.ceil(max(cols[-1] - cols[0] + 1, rows[-1] - rows[0] + 1) * (1.0 + 2.0 * margin)))
     side = min(side, height, width)
-    centre_x, centre_y = (cols.min() + cols.max()) / 2.0, (rows.min() + rows.max()) / 2.0
+    centre_x, centre_y = (cols[0] + cols[-1]) / 2.0, (rows[0] + rows[-1]) / 2.0
     x0 = int(np.clip(round(centre_x - side / 2.0), 0, width - side))
     y0 = int(np.clip(round(centre_y - side / 2.0), 0, height - side))
     return x0, y0, x0 + side, y0 + side
@@ -250,7 +250,8 @@ class KeypointPredictor:
         with timer.stage("masks"):
             masks = self._masks(rgb, depth_m, intrinsics)
         with timer.stage("preprocess"):
-            x0, y0, x1, y1 = (square_crop(masks.regions.any(axis=0), self.config.crop_margin)
+            union = masks.regions.any(axis=0)                  # the object, for crop and depth
+            x0, y0, x1, y1 = (square_crop(union, self.config.crop_margin)
                               if self.config.crop_to_object else (0, 0, rgb.shape[1], rgb.shape[0]))
             crop_rgb = rgb[y0:y1, x0:x1]
             crop_regions = masks.regions[:, y0:y1, x0:x1]
@@ -273,7 +274,7 @@ class KeypointPredictor:
                                       candidates.region, candidates.from_centroid)
         pixels = image_candidates.pixels[index]
         with timer.stage("lifting"):
-            object_mask = masks.regions.any(axis=0) if self.config.depth_on_object_only else None
+            object_mask = union if self.config.depth_on_object_only else None
             lifted = lift_keypoints(pixels, depth_m, intrinsics, self.lifting, object_mask)
             points = lifted.transformed(self.output_from_camera)
         timer.timings["total"] = time.perf_counter() - start
