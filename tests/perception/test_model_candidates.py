@@ -144,13 +144,12 @@ def test_pca_stops_once_converged_with_the_axes_of_the_full_iteration():
 def test_single_threaded_holds_blas_and_torch_at_one_thread_and_restores_them():
     from threadpoolctl import threadpool_info
     from mka_perception.model.candidates import single_threaded
-    import cv2
-    before_torch, before_cv = torch.get_num_threads(), cv2.getNumThreads()
+    before_torch = torch.get_num_threads()
     before = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()}
     for _ in range(2):                                   # the library list is found once
         with single_threaded():
-            assert torch.get_num_threads() == 1 and cv2.getNumThreads() == 1
+            assert torch.get_num_threads() == 1
             assert all(lib["num_threads"] == 1 for lib in threadpool_info()
                        if lib["user_api"] == "blas")
-        assert torch.get_num_threads() == before_torch and cv2.getNumThreads() == before_cv
+        assert torch.get_num_threads() == before_torch
         assert {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()} == before

@@ -12,7 +12,6 @@ always has ``N = S * J`` slots with a validity mask: nothing is padded with copi
 """
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
@@ -97,9 +96,9 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
     they come from a deterministic subspace iteration on it, in float64 on the CPU, with a
     Rayleigh-Ritz step on every basis. It stops at the first basis whose top ``dims`` Ritz
     pairs ``(theta, v)`` satisfy ``|C v - theta v| <= tolerance * theta_max``, or after
-    ``iterations`` steps. ``tolerance`` None = ``10 * eps`` of the rows' dtype: the
-    covariance itself is not known more precisely (float32 features: ~1e-6; float64:
-    ~2e-15), so more steps would not move the axes. Each axis is defined up to its sign.
+    ``iterations`` steps. ``tolerance`` None: ``10 * eps`` for float32 rows (~1e-6: their
+    covariance is not known more precisely, more steps would not move the axes) and 1e-13
+    for float64 rows. Each axis is defined up to its sign.
     """
     if centred.device.type == "cpu":
         rows = centred.detach().numpy()
@@ -107,7 +106,7 @@ def top_principal_axes(centred: torch.Tensor, dims: int, iterations: int = 30,
     else:
         covariance = (centred.T @ centred).double().cpu().numpy()
     if tolerance is None:
-        tolerance = 10.0 * float(torch.finfo(centred.dtype).eps)
+        tolerance = 1e-13 if centred.dtype == torch.float64 else 10.0 * torch.finfo(centred.dtype).eps
     channels = covariance.shape[0]
     width = min(channels, dims + oversample)
     keep = min(dims, width)
@@ -189,25 +188,16 @@ def _thread_pools() -> ThreadpoolController:
 
 @contextmanager
 def single_threaded() -> Iterator[None]:
-    """Run small linear algebra on one thread per caller (torch, BLAS/OpenMP and OpenCV's
-    own pool): on a busy 2-core CPU, thread hand-offs cost 10-30x the work itself for
-    512x8 products and 4096x3 K-means, and the regions' workers are the parallelism."""
-    threads, cv_threads = torch.get_num_threads(), cv2.getNumThreads()
+    """Run small linear algebra on one thread: on a busy 2-core CPU, thread hand-offs cost
+    10-30x the work itself for 512x8 products and 4096x3 K-means. The BLAS summation
+    order is then also the same in every process, whatever else it runs."""
+    threads = torch.get_num_threads()
     torch.set_num_threads(1)
-    cv2.setNumThreads(1)
     try:
         with _thread_pools().limit(limits=1):
             yield
     finally:
-        cv2.setNumThreads(cv_threads)
         torch.set_num_threads(threads)
-
-
-@lru_cache(maxsize=None)
-def _region_pool(workers: int) -> ThreadPoolExecutor:
-    """A process-wide pool of ``workers`` threads for the per-region K-means (OpenCV and
-    torch release the GIL, so the regions of one image run side by side)."""
-    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="mka-lmsc")
 
 
 def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
@@ -215,29 +205,30 @@ def propose_candidates(feature_map: torch.Tensor, regions: np.ndarray,
     """Candidates for one image from its ``(C, h, w)`` features and ``(S', H, W)`` masks.
 
     ``S'`` may be smaller than ``num_regions`` (missing regions give invalid slots) but
-    not larger. The PCA runs on torch's threads; the regions are then clustered on as many
-    threads (each single-threaded inside), in region order.
+    not larger.
     """
+    with single_threaded():
+        return _propose(feature_map, regions, config)
+
+
+def _propose(feature_map: torch.Tensor, regions: np.ndarray, config: CandidateConfig) -> Candidates:
     regions = np.asarray(regions, dtype=bool)
     if regions.ndim != 3:
         raise ValueError(f"regions must be (S, H, W) masks, got shape {regions.shape}")
     if regions.shape[0] > config.num_regions:
         raise ValueError(f"{regions.shape[0]} regions given, the model takes {config.num_regions}")
-    workers = max(1, min(torch.get_num_threads(), len(regions)))
-    with single_threaded():
-        reduced_map = pca_feature_map(feature_map, config.pca_dims)
-        found = list(_region_pool(workers).map(
-            lambda mask: _region_candidates(reduced_map, mask, config), regions))
     slots, per_region = config.num_candidates, config.clusters_per_region
     pixels = np.zeros((slots, 2))
     valid = np.zeros(slots, dtype=bool)
     region = np.repeat(np.arange(config.num_regions), per_region)
     from_centroid = np.zeros(slots, dtype=bool)
-    for index, (region_pixels, centroid) in enumerate(found):
+    reduced_map = pca_feature_map(feature_map, config.pca_dims)
+    for index, mask in enumerate(regions):
+        found, centroid = _region_candidates(reduced_map, mask, config)
         start = index * per_region
-        pixels[start:start + len(region_pixels)] = region_pixels
-        valid[start:start + len(region_pixels)] = True
-        from_centroid[start:start + len(region_pixels)] = centroid
+        pixels[start:start + len(found)] = found
+        valid[start:start + len(found)] = True
+        from_centroid[start:start + len(found)] = centroid
     kept: list[np.ndarray] = []
     for slot in np.flatnonzero(valid):
         if any(np.hypot(*(pixels[slot] - other)) <= config.merge_radius_px for other in kept):
