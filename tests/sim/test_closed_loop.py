@@ -80,6 +80,12 @@ def test_cli_writes_json_and_a_table(tmp_path, capsys):
     assert "| hold_kettle | 1 |" in out and "config grasp:" in out and "sim_contact_calibration.yaml" in out
 
 
+@pytest.mark.parametrize("source", ["checkpoint", "candidates"])
+def test_cli_perception_sources_need_a_checkpoint(capsys, source):
+    assert main(["--tasks", "Hold Kettle", "--trials", "1", "--source", source]) == 1
+    assert f"--source {source} needs --checkpoint" in capsys.readouterr().err
+
+
 def test_cli_rejects_an_unsimulated_task(capsys):
     assert main(["--tasks", "Hold Scissors", "--trials", "1"]) == 1
     assert "not simulated" in capsys.readouterr().err

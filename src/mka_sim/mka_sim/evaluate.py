@@ -2,6 +2,7 @@
 
     mka-sim-eval --trials 5 --seed 0 --source oracle --output /tmp/sim_eval.json
     mka-sim-eval --tasks "Hold Drill" --source checkpoint --checkpoint ckpt.pt
+    mka-sim-eval --tasks "Press Drill" --source candidates --checkpoint ckpt.pt
 
 Plans through the shipped grasp.yaml and driver.yaml (+ the sim's contact calibration
 overlay), all named in ``config/sim.yaml``; prints the files it used and a table per
@@ -23,7 +24,7 @@ from mka_msgs_py.config import resolve_config
 
 from .closed_loop import ClosedLoop, load_closed_loop_config, summarise
 from .figure import write_summary_png
-from .keypoint_source import CheckpointKeypoints, OracleKeypoints
+from .keypoint_source import CandidateOracleKeypoints, CheckpointKeypoints, OracleKeypoints
 from .tools import ToolSpecError
 
 TASKS = ("Press Drill", "Hold Drill", "Click Flashlight", "Hold Flashlight", "Press Spraybottle",
@@ -38,6 +39,10 @@ def format_table(summary: dict) -> str:
         lines.append(f"| {task} | {entry['trials']} | {entry['fgs_percent']:.0f} | "
                      f"{entry['tpc_percent']:.1f} | {failures or '-'} |")
     return "\n".join(lines)
+
+
+SOURCES = {"oracle": OracleKeypoints, "checkpoint": CheckpointKeypoints,
+           "candidates": CandidateOracleKeypoints}
 
 
 def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
@@ -56,9 +61,12 @@ def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> Non
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mka-sim-eval", description=__doc__.splitlines()[0])
     add_placement_arguments(parser, trials=5)
-    parser.add_argument("--source", choices=("oracle", "checkpoint"), default="oracle",
-                        help="keypoints: ground truth (oracle) or a CMKA checkpoint")
-    parser.add_argument("--checkpoint", default="", help="CMKA checkpoint (source checkpoint)")
+    parser.add_argument("--source", choices=tuple(SOURCES), default="oracle",
+                        help="keypoints: ground truth (oracle), a CMKA checkpoint, or that "
+                             "checkpoint's candidates nearest the ground truth (candidates: "
+                             "what a perfect selector would reach)")
+    parser.add_argument("--checkpoint", default="",
+                        help="CMKA checkpoint (sources checkpoint and candidates)")
     parser.add_argument("--backbone-weights", default="", help="local DINOv2 weights file")
     parser.add_argument("--hold-s", type=float, default=None,
                         help="hold time for FGS, simulated seconds (default: the config's)")
@@ -72,8 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.trials < 1:
         print("mka-sim-eval: --trials must be >= 1", file=sys.stderr)
         return 1
-    if args.source == "checkpoint" and not args.checkpoint:
-        print("mka-sim-eval: --source checkpoint needs --checkpoint", file=sys.stderr)
+    if args.source != "oracle" and not args.checkpoint:
+        print(f"mka-sim-eval: --source {args.source} needs --checkpoint", file=sys.stderr)
         return 1
     try:
         config = load_closed_loop_config(args.config)
@@ -85,8 +93,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = replace(config, fgs=replace(config.fgs, hold_s=args.hold_s))
     for role, path in files.items():
         print(f"config {role}: {path}")
-    source = (CheckpointKeypoints(args.checkpoint, args.backbone_weights)
-              if args.source == "checkpoint" else OracleKeypoints())
+    source = (SOURCES[args.source](args.checkpoint, args.backbone_weights)
+              if args.source != "oracle" else OracleKeypoints())
     results = []
     started = time.monotonic()
     try:

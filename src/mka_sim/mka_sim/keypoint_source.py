@@ -1,9 +1,13 @@
-"""Where the closed loop gets its 3 keypoints: ground truth (oracle) or a CMKA checkpoint.
+"""Where the closed loop gets its 3 keypoints: ground truth (oracle), a CMKA checkpoint, or
+the best of that checkpoint's own candidates.
 
 A source returns role-ordered ``(3, 3)`` keypoints in ``base_link`` (m) for one rendered
 frame. :class:`OracleKeypoints` returns the scene's ground-truth triangle (tests KGT,
 planning and the hand without perception); :class:`CheckpointKeypoints` runs
-``mka_perception``'s :class:`~mka_perception.pipeline.KeypointPredictor` on the RGB-D frame.
+``mka_perception``'s :class:`~mka_perception.pipeline.KeypointPredictor` on the RGB-D frame;
+:class:`CandidateOracleKeypoints` runs the same request but gives each role the LMSC
+candidate nearest its ground truth: what a perfect selector would reach with these
+candidates, which separates the proposal stage from the selector.
 """
 from __future__ import annotations
 
@@ -49,3 +53,32 @@ class CheckpointKeypoints:
     def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
         """Predicted points in the base frame (NaN rows where depth was invalid)."""
         return np.asarray(self._predictor.predict(rgb, depth_mm, intrinsics, task).points, dtype=float)
+
+
+class CandidateOracleKeypoints(CheckpointKeypoints):
+    """The checkpoint's own LMSC candidates of the frame, lifted like its keypoints (depth
+    window, object pixels, base frame), one per role: the assignment of distinct candidates
+    to roles with the least summed 3-D distance to the ground-truth keypoints (the
+    selector's hard assignment also never puts two roles on one candidate). A role left
+    without a candidate with valid depth comes back NaN."""
+
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
+        from mka_perception.geometry.lifting import lift_keypoints
+        from mka_perception.pipeline import depth_image_to_metres
+        from scipy.optimize import linear_sum_assignment
+
+        predictor = self._predictor
+        prediction = predictor.predict(rgb, depth_mm, intrinsics, task)
+        candidates = prediction.candidates
+        object_mask = (prediction.masks.regions.any(axis=0)
+                       if predictor.config.depth_on_object_only else None)
+        lifted = lift_keypoints(candidates.pixels[candidates.valid], depth_image_to_metres(depth_mm),
+                                intrinsics, predictor.lifting, object_mask)
+        points = lifted.transformed(predictor.output_from_camera)[lifted.valid]   # (K, 3)
+        truth = np.asarray(ground_truth_base, dtype=float)
+        chosen = np.full_like(truth, np.nan)
+        if len(points):
+            distances = np.linalg.norm(truth[:, None] - points[None], axis=-1)     # (3, K)
+            roles, picks = linear_sum_assignment(distances)
+            chosen[roles] = points[picks]
+        return chosen
