@@ -11,7 +11,7 @@ Random weights (architecture cost only): SAM with ``--mask-source sam``, the bac
 unless a checkpoint is given. Goal (issue 16): non-backbone work <= 10 % of the request,
 i.e. request <= floor / 0.9.
 
-    python bench/bench_perception.py [--runs 7] [--threads 2] [--device cpu|cuda]
+    python bench/bench_perception.py [--runs 15] [--threads 2] [--device cpu|cuda]
         [--backbone vit_small_patch14_dinov2] [--mask-source depth|sam] [--continuous-s 5]
 """
 from __future__ import annotations
@@ -66,7 +66,7 @@ def build(args) -> KeypointPredictor:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--runs", type=int, default=15)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--backbone", default="vit_small_patch14_dinov2")
