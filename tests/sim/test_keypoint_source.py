@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mka_msgs_py.poses import transform_points
 from mka_msgs_py.recording.frames import read_rgbd_frames
 from mka_perception.geometry.lifting import lift_keypoints
 from mka_sim.keypoint_source import CandidateOracleKeypoints, CheckpointKeypoints
@@ -32,8 +33,8 @@ def lifted_candidates(source, frame) -> np.ndarray:
     prediction = predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics, "press drill")
     pixels = prediction.candidates.pixels[prediction.candidates.valid]
     lifted = lift_keypoints(pixels, frame.depth_m, frame.intrinsics, predictor.lifting,
-                            prediction.masks.regions.any(axis=0))
-    return lifted.transformed(predictor.output_from_camera)[lifted.valid]
+                            prediction.masks.regions.any(axis=0))          # object pixels only
+    return transform_points(predictor.output_from_camera, lifted.points[lifted.valid])
 
 
 def test_each_role_gets_the_candidate_nearest_its_ground_truth(oracle, frame):

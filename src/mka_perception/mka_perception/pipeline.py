@@ -26,7 +26,7 @@ from mka_msgs_py.images import depth_to_metres
 from mka_msgs_py.tasks import Task, parse_task
 
 from .errors import InvalidDepthError, UnknownTaskError
-from .geometry.lifting import LiftingConfig, lift_keypoints
+from .geometry.lifting import LiftedKeypoints, LiftingConfig, lift_keypoints
 from .masks.depth_masks import DepthMaskConfig, DepthMaskSource
 from .masks.regions import MaskSource, ObjectMasks
 from .masks.sam_masks import SamMaskConfig, SamMaskSource
@@ -225,6 +225,16 @@ class KeypointPredictor:
             torch.manual_seed(c.init_seed)
             return build_model(config, c.backbone_weights, c.device)
 
+    def lift(self, pixels: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics,
+             object_mask: np.ndarray) -> tuple[LiftedKeypoints, np.ndarray]:
+        """Pixels ``(K, 2)`` ``(u, v)`` of the colour image lifted as keypoints are: the
+        lifting window on ``depth_m`` (metres), read only on ``object_mask`` pixels when
+        ``depth_on_object_only``. Returns the camera-frame lift and its ``(K, 3)`` points in
+        ``output_frame`` (NaN where invalid)."""
+        lifted = lift_keypoints(pixels, depth_m, intrinsics, self.lifting,
+                                object_mask if self.config.depth_on_object_only else None)
+        return lifted, lifted.transformed(self.output_from_camera)
+
     def parse(self, task: str | Task) -> tuple[Task, int]:
         """Task and affordance class index; :class:`UnknownTaskError` when not usable."""
         if not isinstance(task, Task):
@@ -274,9 +284,7 @@ class KeypointPredictor:
                                       candidates.region, candidates.from_centroid)
         pixels = image_candidates.pixels[index]
         with timer.stage("lifting"):
-            object_mask = union if self.config.depth_on_object_only else None
-            lifted = lift_keypoints(pixels, depth_m, intrinsics, self.lifting, object_mask)
-            points = lifted.transformed(self.output_from_camera)
+            lifted, points = self.lift(pixels, depth_m, intrinsics, union)
         timer.timings["total"] = time.perf_counter() - start
         return Prediction(task, tuple(self.model.config.roles), pixels,
                           selection.scores[0].cpu().numpy(), lifted.points, points,

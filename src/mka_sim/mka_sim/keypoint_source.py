@@ -15,6 +15,7 @@ from typing import Protocol
 
 import numpy as np
 from mka_msgs_py.camera_info import Intrinsics
+from scipy.optimize import linear_sum_assignment
 
 
 class KeypointSource(Protocol):
@@ -63,18 +64,14 @@ class CandidateOracleKeypoints(CheckpointKeypoints):
     without a candidate with valid depth comes back NaN."""
 
     def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
-        from mka_perception.geometry.lifting import lift_keypoints
         from mka_perception.pipeline import depth_image_to_metres
-        from scipy.optimize import linear_sum_assignment
 
-        predictor = self._predictor
-        prediction = predictor.predict(rgb, depth_mm, intrinsics, task)
+        prediction = self._predictor.predict(rgb, depth_mm, intrinsics, task)
         candidates = prediction.candidates
-        object_mask = (prediction.masks.regions.any(axis=0)
-                       if predictor.config.depth_on_object_only else None)
-        lifted = lift_keypoints(candidates.pixels[candidates.valid], depth_image_to_metres(depth_mm),
-                                intrinsics, predictor.lifting, object_mask)
-        points = lifted.transformed(predictor.output_from_camera)[lifted.valid]   # (K, 3)
+        lifted, points = self._predictor.lift(candidates.pixels[candidates.valid],
+                                              depth_image_to_metres(depth_mm), intrinsics,
+                                              prediction.masks.regions.any(axis=0))
+        points = points[lifted.valid]                                               # (K, 3)
         truth = np.asarray(ground_truth_base, dtype=float)
         chosen = np.full_like(truth, np.nan)
         if len(points):
