@@ -1,6 +1,8 @@
 """The paper's triangle frame and relative transform (Sec. III-B), and degenerate input."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -89,12 +91,15 @@ def test_paper_relative_pose_and_flange_chain_agree_for_any_current_pose(hand, c
     (np.zeros((4, 3)), KeypointError.WRONG_SHAPE),
     ([[0.1, 0, 0], [0, np.nan, 0], [0, 0, 0]], KeypointError.NON_FINITE),
     ([[0.1, 0, 0], [0, 0.1, 0], [np.inf, 0, 0]], KeypointError.NON_FINITE),
+    ([[0.1, 0, 0], [0, 0.1, 0], [1e200, 0, 0]], KeypointError.OUT_OF_RANGE),
+    ([[0.1, 0, -2e3], [0, 0.1, 0], [0, 0, 0]], KeypointError.OUT_OF_RANGE),
     ([[0.1, 0, 0], [0.1, 0.001, 0], [0, 0, 0]], KeypointError.COINCIDENT),
     ([[0, 0, 0], [0.1, 0.1, 0], [0, 0, 0]], KeypointError.COINCIDENT),
     ([[0.1, 0, 0], [0.2, 0.0005, 0], [0, 0, 0]], KeypointError.COLLINEAR),
 ])
 def test_degenerate_triangles_are_rejected_with_their_reason(points, reason):
-    with pytest.raises(KeypointError) as caught:
+    with warnings.catch_warnings(), pytest.raises(KeypointError) as caught:
+        warnings.simplefilter("error")                   # no overflow on the way to the error
         check_shape(points, ShapeLimits(min_side_m=0.005, min_height_m=0.002))
     assert caught.value.reason == reason
     assert str(caught.value).startswith(reason)

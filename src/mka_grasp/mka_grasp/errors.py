@@ -11,6 +11,7 @@ class KeypointError(ValueError):
 
     WRONG_SHAPE = "wrong_shape"
     NON_FINITE = "non_finite"
+    OUT_OF_RANGE = "out_of_range"
     COINCIDENT = "coincident"
     COLLINEAR = "collinear"
     RESIDUAL = "residual_too_large"

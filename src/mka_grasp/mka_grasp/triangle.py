@@ -36,8 +36,14 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      a[0] * b[1] - a[1] * b[0]])
 
 
+MAX_COORDINATE_M = 1000.0
+"""Largest coordinate (m) a keypoint may have in any frame: no cell keypoint is a kilometre
+away, and far beyond it the triangle's squared lengths overflow float64."""
+
+
 def as_triangle(points: np.ndarray) -> np.ndarray:
-    """``points`` as a finite ``(3, 3)`` float array, or :class:`KeypointError`."""
+    """``points`` as a finite ``(3, 3)`` float array with every coordinate within
+    ``MAX_COORDINATE_M``, or :class:`KeypointError`."""
     points = np.asarray(points, dtype=float)
     if points.shape != (3, 3):
         raise KeypointError(KeypointError.WRONG_SHAPE,
@@ -46,6 +52,10 @@ def as_triangle(points: np.ndarray) -> np.ndarray:
     if not np.isfinite(points).all():
         bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(~np.isfinite(points).all(axis=1))]
         raise KeypointError(KeypointError.NON_FINITE, f"keypoints {bad} are not finite")
+    if np.abs(points).max() > MAX_COORDINATE_M:
+        bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(np.abs(points).max(axis=1) > MAX_COORDINATE_M)]
+        raise KeypointError(KeypointError.OUT_OF_RANGE,
+                            f"keypoints {bad} have coordinates beyond {MAX_COORDINATE_M:g} m")
     return points
 
 
