@@ -344,7 +344,7 @@ class Trainer:
             cls_sum, cos_sum, used = self._forward(exo, labels, ego, self.config.exo_per_ego)
         cls_sum, cos_sum = cls_sum.float(), cos_sum.float()
         counts = self.context.all_reduce_sum(torch.tensor(
-            [float(cls_sum), float(cos_sum), len(labels), used, len(ego) - used,
+            [cls_sum.item(), cos_sum.item(), len(labels), used, len(ego) - used,
              len(local) - len(ego)], dtype=torch.float64, device=self.device)).tolist()
         cls_total, cos_total, exo_count, used_all, no_prototype, no_candidates = counts
         loss = self.context.world_size * (cls_sum / max(exo_count, 1.0)
