@@ -48,7 +48,7 @@ keypoint_node:
     output_frame: base_link       # base_link (via the extrinsic) or camera_color_optical_frame
     calibration: cell_calibration.yaml
     depth_masks:
-      num_regions: 3
+      num_regions: 3                # S: must equal the checkpoint's candidates.num_regions
       stride: 4
       ransac_iterations: 150
       plane_threshold_m: 0.008
@@ -66,7 +66,7 @@ keypoint_node:
       model_type: vit_b           # vit_b, vit_l or vit_h
       checkpoint: ""              # local sam_vit_*.pth
       device: cpu
-      num_regions: 3
+      num_regions: 3                # S: must equal the checkpoint's candidates.num_regions
       max_attempts: 3
       min_area_ratio: 0.002
       max_area_ratio: 0.4

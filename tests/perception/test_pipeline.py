@@ -139,3 +139,18 @@ def test_a_frame_seen_again_is_recognised_by_its_bytes_holes_and_intrinsics_incl
     moved = type(SCENE.intrinsics)(SCENE.intrinsics.width, SCENE.intrinsics.height, k)
     predictor.predict(rgb, depth, moved, "press drill")
     assert counting.calls == 3
+
+
+@pytest.mark.parametrize("source, masks", [("depth", 2), ("depth", 4), ("sam", 2)])
+def test_mask_sources_must_split_into_the_models_region_count(source, masks):
+    from mka_perception.masks.depth_masks import DepthMaskConfig
+    from mka_perception.masks.sam_masks import SamMaskConfig
+    model = tiny_model()                                  # candidates.num_regions = 3
+    depth = DepthMaskConfig(num_regions=masks if source == "depth" else 3)
+    sam = SamMaskConfig(num_regions=masks if source == "sam" else 3)
+    with pytest.raises(ValueError, match=f"{source if source == 'sam' else 'depth_masks'}"
+                                         f".num_regions is {masks} .* = 3"):
+        KeypointPredictor(PredictorConfig(mask_source=source), depth_masks=depth, sam=sam,
+                          model=model, sam_predictor=SimpleNamespace())
+    assert KeypointPredictor(PredictorConfig(), depth_masks=DepthMaskConfig(num_regions=3),
+                             model=model).mask_source.config.num_regions == 3

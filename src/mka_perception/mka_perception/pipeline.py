@@ -171,6 +171,15 @@ def square_crop(mask: np.ndarray, margin: float) -> tuple[int, int, int, int]:
     return x0, y0, x0 + side, y0 + side
 
 
+def check_region_count(source: str, masks: int, model: int) -> None:
+    """``ValueError`` unless a mask source splits the object into the ``model``'s S regions:
+    fewer would silently drop candidate slots, more would fail every request."""
+    if masks != model:
+        raise ValueError(f"{source}.num_regions is {masks} but the model was built for "
+                         f"candidates.num_regions = {model} regions: set {source}.num_regions "
+                         f"to {model}")
+
+
 class KeypointPredictor:
     """Holds the model, mask source and calibration; :meth:`predict` answers one request."""
 
@@ -199,11 +208,14 @@ class KeypointPredictor:
         if tuple(self.model.config.roles) != KEYPOINT_ROLES:
             raise ValueError(f"model roles {self.model.config.roles} differ from the contract "
                              f"order {KEYPOINT_ROLES}")
-        depth_source = DepthMaskSource(depth_masks or DepthMaskConfig(
-            num_regions=self.model.config.candidates.num_regions))
+        regions = self.model.config.candidates.num_regions
+        depth_masks = depth_masks or DepthMaskConfig(num_regions=regions)
+        check_region_count("depth_masks", depth_masks.num_regions, regions)
+        depth_source = DepthMaskSource(depth_masks)
         self.mask_source: MaskSource = depth_source
         if c.mask_source == "sam":
-            sam_config = sam or SamMaskConfig(num_regions=self.model.config.candidates.num_regions)
+            sam_config = sam or SamMaskConfig(num_regions=regions)
+            check_region_count("sam", sam_config.num_regions, regions)
             self.mask_source = SamMaskSource(sam_config, depth_source, sam_predictor)
         self._seen: _SeenFrame | None = None
 
