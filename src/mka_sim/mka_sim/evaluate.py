@@ -41,8 +41,8 @@ def format_table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-SOURCES = {"oracle": OracleKeypoints, "checkpoint": CheckpointKeypoints,
-           "candidates": CandidateOracleKeypoints}
+PERCEPTION_SOURCES = {"checkpoint": CheckpointKeypoints, "candidates": CandidateOracleKeypoints}
+"""``--source`` values that run a checkpoint on the rendered frame (besides ``oracle``)."""
 
 
 def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
@@ -61,7 +61,7 @@ def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> Non
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mka-sim-eval", description=__doc__.splitlines()[0])
     add_placement_arguments(parser, trials=5)
-    parser.add_argument("--source", choices=tuple(SOURCES), default="oracle",
+    parser.add_argument("--source", choices=("oracle", *PERCEPTION_SOURCES), default="oracle",
                         help="keypoints: ground truth (oracle), a CMKA checkpoint, or that "
                              "checkpoint's candidates nearest the ground truth (candidates: "
                              "what a perfect selector would reach)")
@@ -80,7 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.trials < 1:
         print("mka-sim-eval: --trials must be >= 1", file=sys.stderr)
         return 1
-    if args.source != "oracle" and not args.checkpoint:
+    if args.source in PERCEPTION_SOURCES and not args.checkpoint:
         print(f"mka-sim-eval: --source {args.source} needs --checkpoint", file=sys.stderr)
         return 1
     try:
@@ -93,8 +93,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = replace(config, fgs=replace(config.fgs, hold_s=args.hold_s))
     for role, path in files.items():
         print(f"config {role}: {path}")
-    source = (SOURCES[args.source](args.checkpoint, args.backbone_weights)
-              if args.source != "oracle" else OracleKeypoints())
+    source = (PERCEPTION_SOURCES[args.source](args.checkpoint, args.backbone_weights)
+              if args.source in PERCEPTION_SOURCES else OracleKeypoints())
     results = []
     started = time.monotonic()
     try:
