@@ -88,9 +88,11 @@ class Cell:
         return (self.node.get_clock().now() + Duration(seconds=offset_s)).to_msg()
 
     def set_task(self, text):
+        """The node's answer to a task: "task <name>: ..." or "task rejected: ..." (never the
+        start-up "waiting for a task", which discovery may deliver late)."""
         count = len(self.diagnostics)
         self.task.publish(String(data=text))
-        return self.diagnostic_after(count, lambda s: "task" in s.message)
+        return self.diagnostic_after(count, lambda s: s.message.startswith("task "))
 
     def send(self, msg):
         count = len(self.diagnostics)
