@@ -18,7 +18,6 @@ finished exactly once.
 """
 from __future__ import annotations
 
-import math
 import threading
 import time
 from dataclasses import dataclass
@@ -36,12 +35,14 @@ from mka_msgs_py.contract import (FOLLOW_JOINT_TRAJECTORY_ACTION, JOINT_STATES_T
                                   PROGRAM_RUNNING_TOPIC, SPEED_SCALING_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.node_tools import DiagnosticsReporter
+from mka_msgs_py.stamps import stamp_to_sec
 
 from ..motion_result import MotionOutcome, MotionResult
 from ..scaled_controller import ControllerDefaults, ControllerStep, ScaledController
 from ..trajectory_checks import TrajectoryRejected
 from .follow_joint_trajectory import OUTCOME_CODES, goal_time_tolerance_s, goal_tolerances
-from .messages import make_joint_state, msg_to_trajectory
+from .messages import (duration_to_seconds, make_joint_state, msg_to_trajectory,
+                       seconds_to_duration)
 from .ur_driver_backend import PROGRAM_RUNNING_QOS
 
 
@@ -185,10 +186,9 @@ class ControllerServer:
             return self._reject("robot program is not running")
         stamp = goal.trajectory.header.stamp
         if stamp.sec or stamp.nanosec:
-            end = stamp.sec + stamp.nanosec * 1e-9 + (
-                goal.trajectory.points[-1].time_from_start.sec +
-                goal.trajectory.points[-1].time_from_start.nanosec * 1e-9
-                if goal.trajectory.points else 0.0)
+            points = goal.trajectory.points
+            end = stamp_to_sec(stamp) + (duration_to_seconds(points[-1].time_from_start)
+                                         if points else 0.0)
             if end < self.node.get_clock().now().nanoseconds * 1e-9:
                 return self._reject("trajectory ends in the past (old header timestamp)")
         try:
@@ -297,7 +297,5 @@ class ControllerServer:
         feedback.actual.positions = step.positions.tolist()
         feedback.actual.velocities = step.velocities.tolist()
         feedback.error.positions = (step.positions - step.desired).tolist()
-        seconds = step.time_from_start_s
-        feedback.desired.time_from_start.sec = int(math.floor(seconds))
-        feedback.desired.time_from_start.nanosec = int((seconds % 1.0) * 1e9)
+        feedback.desired.time_from_start = seconds_to_duration(step.time_from_start_s)
         return feedback
