@@ -461,12 +461,17 @@ class NodeSpinners:
             thread.join(timeout=2.0)
 
 
+def cell_parameters(config_path: Path) -> dict[str, Any]:
+    """The ``cell: ros__parameters:`` mapping of the cell YAML (empty when it has none)."""
+    data = yaml.safe_load(config_path.read_text()) or {}
+    return dict(data.get("cell", {}).get("ros__parameters", {}))
+
+
 def params_files(config_path: Path, real: bool) -> list[Path]:
     """The parameter files to load, in order: the cell YAML's ``params_files`` (or
     ``real_params_files`` with ``--real``), then the cell YAML itself."""
-    data = yaml.safe_load(config_path.read_text()) or {}
     key = "real_params_files" if real else "params_files"
-    names = data.get("cell", {}).get("ros__parameters", {}).get(key, getattr(CellConfig, key))
+    names = cell_parameters(config_path).get(key, getattr(CellConfig, key))
     return [resolve_config(name) for name in names] + [config_path]
 
 
@@ -488,9 +493,7 @@ def parse_args(argv: Optional[list[str]]) -> tuple[argparse.Namespace, list[str]
 
 def cell_world(config_path: Path, args: argparse.Namespace) -> World:
     """The world to build: ``--world``, else the cell YAML's ``world``, else the default."""
-    data = yaml.safe_load(config_path.read_text()) or {}
-    name = args.world or data.get("cell", {}).get("ros__parameters", {}).get(
-        "world", CellConfig.world)
+    name = args.world or cell_parameters(config_path).get("world", CellConfig.world)
     try:
         return World(name)
     except ValueError:
