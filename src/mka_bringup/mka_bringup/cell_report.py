@@ -2,8 +2,10 @@
 
 A run is one task on one camera frame (a placement of the recording). The report lists
 every run with its result and reason, then one line per result kind and the exit status
-rule: 0 when every run completed, was only planned (the driver may not move) or was
-refused by a shipped limit with its reason; 1 when any run failed (or there was none).
+rule (:attr:`RunResult.acceptable`): 0 when every run completed, was only planned (the
+driver may not move), missed in the world (the robot ran the grasp, the tool did not
+follow) or was refused by a shipped limit with its reason; 1 when any run failed (or there
+was none).
 In the MuJoCo cell each run that moved also shows the simulated cell's judgement (tool
 lifted, held, functional part pressed) and the report counts them; the judgement does not
 enter the exit status: a run that moved and did not lift the tool is a result, not a
