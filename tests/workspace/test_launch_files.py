@@ -151,3 +151,15 @@ def test_launch_file_with_the_real_launch_library():
         nodes = [a for a in actions if isinstance(a, launch_ros.actions.Node)]
         expected = plan_cell(_args(camera, arm, hand, params_file, rviz), "x").nodes
         assert [n.node_executable for n in nodes] == [s.executable for s in expected]
+
+
+def test_the_simulated_hand_port_follows_the_overlay_sim_cell_node_loads(tmp_path):
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text("sim_cell_node:\n  ros__parameters:\n    hand_tcp_port: 50700\n")
+    args = CellLaunchArgs(config_dir=CONFIG, camera="bag", arm="mujoco", bag_path="/bags/demo",
+                          params_file=str(overlay))
+    driver = next(spec for spec in plan_cell(args).nodes if spec.executable == "driver_node")
+    assert driver.overrides == {**SIM_HAND, "hand.tcp_port": 50700}
+    overlay.write_text("sim_cell_node:\n  ros__parameters:\n    hand_tcp_port: 0\n")
+    with pytest.raises(ValueError, match="fixed TCP port"):
+        plan_cell(args)

@@ -13,13 +13,13 @@ then the overrides from the command line (``bag_path``, ``frame_index``, ``check
 
 ``arm:=mujoco`` starts sim_cell_node (the MuJoCo cell, placed as the recording ``bag_path``
 was) instead of a UR driver, and points driver_node's hand at its Modbus port
-(``hand_tcp_port`` of ``sim.yaml``).
+(``hand_tcp_port`` of ``sim.yaml``, or of ``params_file`` when it sets one).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import yaml
 
@@ -125,14 +125,17 @@ def _is_frame_index(text: str) -> bool:
         return False
 
 
-def sim_hand_port(sim_file: str) -> int:
-    """sim_cell_node's ``hand_tcp_port`` in ``sim_file`` (the port driver_node's hand must
-    use: a launch runs the nodes in separate processes, so the port is fixed there)."""
-    section = (yaml.safe_load(Path(sim_file).read_text()) or {}).get(SIM_NODE, {})
-    port = section.get("ros__parameters", {}).get("hand_tcp_port")
+def sim_hand_port(sim_files: Sequence[str]) -> int:
+    """sim_cell_node's ``hand_tcp_port`` as the node loads it from ``sim_files`` (its own
+    YAML, then the overlay: a later file wins) — the port driver_node's hand must use: a
+    launch runs the nodes in separate processes, so the port is fixed there."""
+    port = None
+    for path in sim_files:
+        section = (yaml.safe_load(Path(path).read_text()) or {}).get(SIM_NODE) or {}
+        port = (section.get("ros__parameters") or {}).get("hand_tcp_port", port)
     if not isinstance(port, int) or not 0 < port < 65536:
-        raise ValueError(f"{sim_file}: {SIM_NODE}.hand_tcp_port must be a fixed TCP port for "
-                         f"a launch, got {port!r}")
+        raise ValueError(f"{', '.join(sim_files)}: {SIM_NODE}.hand_tcp_port must be a fixed "
+                         f"TCP port for a launch, got {port!r}")
     return port
 
 
@@ -145,7 +148,7 @@ def plan_cell(args: CellLaunchArgs, rviz_config: str = "") -> CellPlan:
     hand = {"hand.transport": args.hand} if args.hand else {}
     if args.arm == "mujoco":
         hand = {"hand.transport": "modbus", "hand.host": LOOPBACK,
-                "hand.tcp_port": sim_hand_port(_config_path(args.config_dir, SIM_FILE))}
+                "hand.tcp_port": sim_hand_port(files(SIM_FILE))}
     nodes = [
         NodeSpec("mka_perception", "keypoint_node", files("perception.yaml"),
                  _non_empty(checkpoint=args.checkpoint, backbone_weights=args.backbone_weights)),
