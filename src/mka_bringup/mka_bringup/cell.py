@@ -66,9 +66,9 @@ from mka_sim.judgement import Judgement
 
 from .cell_monitor import RunResult, TaskMonitor, TaskOutcome
 from .cell_report import exit_status, format_report, report_to_json
+from .launch_plan import LOOPBACK
 
 DEFAULT_CONFIG = "cell.yaml"
-LOOPBACK = "127.0.0.1"
 
 
 class World(str, enum.Enum):
