@@ -1,7 +1,7 @@
 """Physics state of the cell: arm joints, hand commands, tool poses, contacts, stepping."""
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -102,22 +102,19 @@ class CellPhysics:
     def contact_force(self, geom_a: str, geom_b: str) -> float:
         """Total normal force (N) of the contacts between the geoms named exactly ``geom_a``
         and ``geom_b`` (a geom ``drill/trigger_guard`` is not ``drill/trigger``)."""
-        total, wrench = 0.0, np.zeros(6)
         pair = {self.model.geom(geom_a).id, self.model.geom(geom_b).id}
-        for index in range(self.data.ncon):
-            contact = self.data.contact[index]
-            if {contact.geom1, contact.geom2} != pair:
-                continue
-            mujoco.mj_contactForce(self.model, self.data, index, wrench)
-            total += abs(wrench[0])
-        return total
+        return self._normal_force(lambda contact: {contact.geom1, contact.geom2} == pair)
 
     def normal_force_on(self, geom_ids: frozenset[int]) -> float:
         """Total normal force (N) of the contacts that involve any geom in ``geom_ids``."""
+        return self._normal_force(lambda contact: contact.geom1 in geom_ids
+                                  or contact.geom2 in geom_ids)
+
+    def _normal_force(self, selected: Callable[[Any], bool]) -> float:
+        """Sum of |normal force| (N) over the current contacts ``selected`` accepts."""
         total, wrench = 0.0, np.zeros(6)
         for index in range(self.data.ncon):
-            contact = self.data.contact[index]
-            if contact.geom1 in geom_ids or contact.geom2 in geom_ids:
+            if selected(self.data.contact[index]):
                 mujoco.mj_contactForce(self.model, self.data, index, wrench)
                 total += abs(wrench[0])
         return total
