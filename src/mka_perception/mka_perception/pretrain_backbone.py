@@ -21,24 +21,18 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import torch
-from mka_msgs_py.config import load_yaml
 
 from .learning.fah_dataset import FAHDataError
 from .learning.part_pretrain import EpochLog, PartData, PartDataError, PartPretrainer, PretrainConfig
 from .model.weights import file_sha256
-from .train import config_from_yaml
+from .train import config_from_yaml, tool_parameters
 
 
 def pretrain_config_from_yaml(path: str) -> PretrainConfig:
     """A :class:`PretrainConfig` from a ROS-layout YAML (``<node>: ros__parameters: {...}``)."""
-    data = load_yaml(path)
-    params: dict[str, Any] = dict(next(iter(data.values()))["ros__parameters"])
-    unknown = set(params) - {f.name for f in dataclasses.fields(PretrainConfig)}
-    if unknown:
-        raise ValueError(f"{path}: unknown pretraining parameters {sorted(unknown)}")
+    params = tool_parameters(path, PretrainConfig, "pretraining")
     return PretrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()})
 
 

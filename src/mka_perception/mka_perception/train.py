@@ -32,15 +32,23 @@ from .model.checkpoint import CheckpointError
 from .model.cmka import CMKAConfig
 
 
-def config_from_yaml(path: str) -> TrainConfig:
-    """A :class:`TrainConfig` from a ROS-layout YAML (``<node>: ros__parameters: {...}``)."""
+def tool_parameters(path: str, config_type: type, what: str) -> dict[str, Any]:
+    """The ``ros__parameters`` of the first (only) section of a ROS-layout YAML (``<node>:
+    ros__parameters: {...}``); ``ValueError`` naming the ``what`` parameters it has that
+    ``config_type`` (a dataclass) does not."""
     data = load_yaml(path)
     params: dict[str, Any] = dict(next(iter(data.values()))["ros__parameters"])
+    unknown = set(params) - {f.name for f in dataclasses.fields(config_type)}
+    if unknown:
+        raise ValueError(f"{path}: unknown {what} parameters {sorted(unknown)}")
+    return params
+
+
+def config_from_yaml(path: str) -> TrainConfig:
+    """A :class:`TrainConfig` from a ROS-layout YAML (``<node>: ros__parameters: {...}``)."""
+    params = tool_parameters(path, TrainConfig, "training")
     nested = {"model": lambda v: CMKAConfig.from_dict(v), "optim": lambda v: OptimConfig(**v),
               "exo": lambda v: ExoConfig(**v)}
-    unknown = set(params) - {f.name for f in dataclasses.fields(TrainConfig)}
-    if unknown:
-        raise ValueError(f"{path}: unknown training parameters {sorted(unknown)}")
     return TrainConfig(**{k: nested[k](v) if k in nested else v for k, v in params.items()})
 
 
