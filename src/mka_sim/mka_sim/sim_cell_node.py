@@ -50,7 +50,7 @@ from mka_ur5_inspire.hand.sim_modbus import ModbusHandServer
 
 from .closed_loop import load_closed_loop_config
 from .hand_bank import HandBankConfig
-from .hold_judge import Judgement
+from .judgement import Judgement
 from .recorded_placements import PlacementError, load_placements
 from .sim_world import SimCellWorld, WorldConfig
 from .tools import ToolSpecError

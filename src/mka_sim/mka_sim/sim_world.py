@@ -28,7 +28,8 @@ from mka_grasp.gestures import GestureTable
 
 from .closed_loop import ClosedLoopConfig
 from .hand_bank import HandBankConfig, MujocoHandBank
-from .hold_judge import AttemptState, HoldJudge, Judgement, JudgeTarget
+from .hold_judge import AttemptState, HoldJudge, JudgeTarget
+from .judgement import Judgement
 from .physics import CellPhysics
 from .recorded_placements import PlacementError, RecordedPlacements
 from .scene import SceneConfig, build_scene
