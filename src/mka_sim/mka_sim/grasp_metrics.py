@@ -75,20 +75,22 @@ def functional_grasp_success(samples: Sequence[HoldSample], config: FgsConfig = 
     lowest = float(lifts.min())
     slip = float(lifts.max() - lifts[-1])
 
+    long_enough = held_s >= config.hold_s - 1e-9
     lifted = lowest >= config.min_lift_m
-    held = lifted and held_s >= config.hold_s - 1e-9 and slip <= config.max_slip_m
+    steady = slip <= config.max_slip_m
+    held = lifted and long_enough and steady
     pressed = contact >= config.contact_fraction
 
     def result(reason: str) -> FgsResult:
         return FgsResult(not reason, reason, held_s, lowest, contact, slip, lifted, held, pressed)
 
-    if held_s < config.hold_s - 1e-9:
+    if not long_enough:
         return result(f"held {held_s:.2f} s < {config.hold_s} s")
-    if lowest < config.min_lift_m:
+    if not lifted:
         return result(f"tool dropped to {lowest:.3f} m lift (< {config.min_lift_m} m)")
-    if slip > config.max_slip_m:
+    if not steady:
         return result(f"tool slipped {slip:.3f} m in the hand (> {config.max_slip_m} m)")
-    if contact < config.contact_fraction:
+    if not pressed:
         return result(f"functional finger on the functional part in {contact:.0%} of the hold "
                       f"(< {config.contact_fraction:.0%})")
     return result("")
