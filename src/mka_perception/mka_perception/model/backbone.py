@@ -102,11 +102,15 @@ class DinoBackbone(nn.Module):
 
     def forward(self, pixel_values: torch.Tensor) -> list[torch.Tensor]:
         """``(B, 3, S, S)`` normalised images -> last layers (final LayerNorm applied, as DINOv2
-        does), each ``(B, C, S/14, S/14)``."""
+        does), each ``(B, C, S/14, S/14)``: a channels-first view of the patch-token rows
+        ``(B, S/14, S/14, C)``, which the HFF's row-wise layers then read without a copy."""
         side = self.config.image_size
         if pixel_values.ndim != 4 or tuple(pixel_values.shape[1:]) != (3, side, side):
             raise ValueError(f"backbone expects (B, 3, {side}, {side}) input, got "
                              f"{tuple(pixel_values.shape)}")
-        return self.vit.forward_intermediates(pixel_values, indices=self.config.num_layers_out,
-                                              intermediates_only=True, output_fmt="NCHW",
-                                              norm=True)
+        tokens = self.vit.forward_intermediates(pixel_values, indices=self.config.num_layers_out,
+                                                intermediates_only=True, output_fmt="NLC",
+                                                norm=True)                 # [(B, h*w, C)]
+        grid = self.vit.patch_embed.dynamic_feat_size((side, side))
+        return [rows.reshape(rows.shape[0], *grid, rows.shape[-1]).permute(0, 3, 1, 2)
+                for rows in tokens]
