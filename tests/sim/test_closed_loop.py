@@ -86,6 +86,20 @@ def test_cli_perception_sources_need_a_checkpoint(capsys, source):
     assert f"--source {source} needs --checkpoint" in capsys.readouterr().err
 
 
+def test_cli_pixel_source_runs_a_trial_and_records_its_noise(tmp_path, capsys):
+    output = tmp_path / "eval.json"
+    assert main(["--tasks", "Hold Kettle", "--trials", "1", "--source", "pixels",
+                 "--pixel-noise-px", "2", "--noise-seed", "5", "--output", str(output)]) == 0
+    document = json.loads(output.read_text())
+    assert (document["source"], document["pixel_noise_px"], document["noise_seed"]) == ("pixels", 2.0, 5)
+    assert len(document["results"]) == 1 and "| hold_kettle | 1 |" in capsys.readouterr().out
+
+
+def test_cli_pixel_noise_needs_the_pixel_source(capsys):
+    assert main(["--tasks", "Hold Kettle", "--trials", "1", "--pixel-noise-px", "3"]) == 1
+    assert "--pixel-noise-px applies to --source pixels" in capsys.readouterr().err
+
+
 def test_cli_rejects_an_unsimulated_task(capsys):
     assert main(["--tasks", "Hold Scissors", "--trials", "1"]) == 1
     assert "not simulated" in capsys.readouterr().err

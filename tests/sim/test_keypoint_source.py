@@ -1,5 +1,6 @@
-"""The closed loop's keypoint sources that run perception: the checkpoint's keypoints, and
-the candidate oracle (the checkpoint's own candidates nearest the ground truth)."""
+"""The closed loop's keypoint sources that read the frame: the checkpoint's keypoints, the
+candidate oracle (the checkpoint's own candidates nearest the ground truth) and the pixel
+oracle (the ground truth's own pixels, lifted)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -10,7 +11,8 @@ import pytest
 from mka_msgs_py.poses import transform_points
 from mka_msgs_py.recording.frames import read_rgbd_frames
 from mka_perception.geometry.lifting import lift_keypoints
-from mka_sim.keypoint_source import CandidateOracleKeypoints, CheckpointKeypoints
+from mka_sim.keypoint_source import (CandidateOracleKeypoints, CheckpointKeypoints,
+                                    PixelOracleKeypoints)
 
 REPO = Path(__file__).resolve().parents[2]
 CHECKPOINT = REPO / "models" / "cmka_sim_cell.pt"
@@ -32,9 +34,9 @@ def lifted_candidates(source, frame) -> np.ndarray:
     predictor = source._predictor
     prediction = predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics, "press drill")
     pixels = prediction.candidates.pixels[prediction.candidates.valid]
-    lifted = lift_keypoints(pixels, frame.depth_m, frame.intrinsics, predictor.lifting,
+    lifted = lift_keypoints(pixels, frame.depth_m, frame.intrinsics, predictor.lifter.config,
                             prediction.masks.regions.any(axis=0))          # object pixels only
-    return transform_points(predictor.output_from_camera, lifted.points[lifted.valid])
+    return transform_points(predictor.lifter.output_from_camera, lifted.points[lifted.valid])
 
 
 def test_each_role_gets_the_candidate_nearest_its_ground_truth(oracle, frame):
@@ -60,3 +62,52 @@ def test_the_checkpoint_source_returns_its_selected_keypoints_among_the_candidat
     assert points.shape == (3, 3)
     for point in points[np.isfinite(points).all(axis=1)]:
         assert np.min(np.linalg.norm(candidates - point, axis=1)) < 1e-9
+
+
+def object_points(source: PixelOracleKeypoints, frame, pixels) -> np.ndarray:
+    """``pixels`` of the frame's object lifted to the base frame as the source lifts them."""
+    mask = source._masks.object_mask(frame.depth_m, frame.intrinsics)
+    return source._lifter.lift(np.asarray(pixels, float), frame.depth_m, frame.intrinsics, mask)[1]
+
+
+def test_the_pixel_oracle_lifts_the_ground_truths_own_pixels(frame):
+    source = PixelOracleKeypoints()
+    mask = source._masks.object_mask(frame.depth_m, frame.intrinsics)
+    rows, cols = np.nonzero(mask)
+    picks = np.linspace(0, len(rows) - 1, 5).astype(int)[1:4]            # inside the object
+    truth = object_points(source, frame, np.stack([cols[picks], rows[picks]], axis=1))
+    assert np.isfinite(truth).all()
+    np.testing.assert_allclose(source.pixels(truth, frame.intrinsics),
+                               np.stack([cols[picks], rows[picks]], axis=1), atol=1e-6)
+    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
+    np.testing.assert_allclose(points, truth, atol=1e-9)
+
+
+def test_a_hidden_contact_comes_back_on_the_surface_in_front_of_it(frame):
+    source = PixelOracleKeypoints()
+    mask = source._masks.object_mask(frame.depth_m, frame.intrinsics)
+    rows, cols = np.nonzero(mask)
+    pixel = np.array([[cols[len(cols) // 2], rows[len(rows) // 2]]], float)
+    surface = object_points(source, frame, pixel)[0]
+    camera = source._lifter.calibration.base_from_camera[:3, 3]
+    behind = surface + 0.03 * (surface - camera) / np.linalg.norm(surface - camera)   # 3 cm deeper
+    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
+                              np.stack([behind, surface, surface]))
+    np.testing.assert_allclose(points[0], surface, atol=1e-6)
+
+
+def test_pixel_noise_has_its_standard_deviation_and_repeats_for_a_seed(frame):
+    truth = np.array([[0.5, 0.0, 0.1], [0.45, 0.05, 0.1], [0.55, -0.05, 0.12]])
+    exact = PixelOracleKeypoints().pixels(truth, frame.intrinsics)
+    noisy = [PixelOracleKeypoints(5.0, seed) for seed in (3, 3, 4)]
+    draws = [np.concatenate([s.pixels(truth, frame.intrinsics) - exact for _ in range(400)])
+             for s in noisy]
+    np.testing.assert_array_equal(draws[0], draws[1])
+    assert not np.array_equal(draws[0], draws[2])
+    assert abs(draws[0].std() - 5.0) < 0.3 and abs(draws[0].mean()) < 0.3
+
+
+@pytest.mark.parametrize("noise", [-1.0, float("nan"), float("inf")])
+def test_the_pixel_oracle_refuses_a_bad_noise(noise):
+    with pytest.raises(ValueError, match="pixel noise"):
+        PixelOracleKeypoints(noise)

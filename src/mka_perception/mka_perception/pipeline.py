@@ -26,7 +26,7 @@ from mka_msgs_py.images import depth_to_metres
 from mka_msgs_py.tasks import Task, parse_task
 
 from .errors import InvalidDepthError, UnknownTaskError
-from .geometry.lifting import LiftedKeypoints, LiftingConfig, lift_keypoints
+from .geometry.lifting import KeypointLifter, LiftedKeypoints, LiftingConfig
 from .masks.depth_masks import DepthMaskConfig, DepthMaskSource
 from .masks.regions import MaskSource, ObjectMasks
 from .masks.sam_masks import SamMaskConfig, SamMaskSource
@@ -193,16 +193,9 @@ class KeypointPredictor:
             raise ValueError(f"mask_source {c.mask_source!r} is not one of {MASK_SOURCES}")
         if c.num_threads > 0:
             torch.set_num_threads(c.num_threads)
-        self.lifting = lifting or LiftingConfig()
         self.calibration = calibration or load_calibration(c.calibration)
-        if c.output_frame == self.calibration.camera_frame:
-            self.output_from_camera = np.eye(4)
-        elif c.output_frame == self.calibration.base_frame:
-            self.output_from_camera = self.calibration.base_from_camera
-        else:
-            raise ValueError(f"output_frame {c.output_frame!r} must be the calibration's base "
-                             f"frame {self.calibration.base_frame!r} or camera frame "
-                             f"{self.calibration.camera_frame!r}")
+        self.lifter = KeypointLifter(lifting or LiftingConfig(), self.calibration,
+                                     c.output_frame, c.depth_on_object_only)
         self.model = model if model is not None else self._load_model()
         self.model.to(c.device).eval()
         if tuple(self.model.config.roles) != KEYPOINT_ROLES:
@@ -243,9 +236,7 @@ class KeypointPredictor:
         lifting window on ``depth_m`` (metres), read only on ``object_mask`` pixels when
         ``depth_on_object_only``. Returns the camera-frame lift and its ``(K, 3)`` points in
         ``output_frame`` (NaN where invalid)."""
-        lifted = lift_keypoints(pixels, depth_m, intrinsics, self.lifting,
-                                object_mask if self.config.depth_on_object_only else None)
-        return lifted, lifted.transformed(self.output_from_camera)
+        return self.lifter.lift(pixels, depth_m, intrinsics, object_mask)
 
     def parse(self, task: str | Task) -> tuple[Task, int]:
         """Task and affordance class index; :class:`UnknownTaskError` when not usable."""

@@ -3,6 +3,7 @@
     mka-sim-eval --trials 5 --seed 0 --source oracle --output /tmp/sim_eval.json
     mka-sim-eval --tasks "Hold Drill" --source checkpoint --checkpoint ckpt.pt
     mka-sim-eval --tasks "Press Drill" --source candidates --checkpoint ckpt.pt
+    mka-sim-eval --tasks "Press Drill" --source pixels --pixel-noise-px 8
 
 Plans through the shipped grasp.yaml and driver.yaml (+ the sim's contact calibration
 overlay), all named in ``config/sim.yaml``; prints the files it used and a table per
@@ -24,7 +25,8 @@ from mka_msgs_py.config import resolve_config
 
 from .closed_loop import ClosedLoop, load_closed_loop_config, summarise
 from .figure import write_summary_png
-from .keypoint_source import CandidateOracleKeypoints, CheckpointKeypoints, OracleKeypoints
+from .keypoint_source import (CandidateOracleKeypoints, CheckpointKeypoints, KeypointSource,
+                              OracleKeypoints, PixelOracleKeypoints)
 from .tools import ToolSpecError
 
 TASKS = ("Press Drill", "Hold Drill", "Click Flashlight", "Hold Flashlight", "Press Spraybottle",
@@ -61,10 +63,17 @@ def add_placement_arguments(parser: argparse.ArgumentParser, trials: int) -> Non
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="mka-sim-eval", description=__doc__.splitlines()[0])
     add_placement_arguments(parser, trials=5)
-    parser.add_argument("--source", choices=("oracle", *PERCEPTION_SOURCES), default="oracle",
-                        help="keypoints: ground truth (oracle), a CMKA checkpoint, or that "
-                             "checkpoint's candidates nearest the ground truth (candidates: "
-                             "what a perfect selector would reach)")
+    parser.add_argument("--source", choices=("oracle", "pixels", *PERCEPTION_SOURCES),
+                        default="oracle",
+                        help="keypoints: ground truth (oracle), the ground truth's pixels lifted "
+                             "from the frame (pixels: what a perfect 2-D predictor would reach), "
+                             "a CMKA checkpoint, or that checkpoint's candidates nearest the "
+                             "ground truth (candidates: what a perfect selector would reach)")
+    parser.add_argument("--pixel-noise-px", type=float, default=0.0,
+                        help="source pixels: Gaussian noise added to each pixel coordinate, "
+                             "standard deviation in pixels")
+    parser.add_argument("--noise-seed", type=int, default=0,
+                        help="source pixels: seed of the pixel noise (drawn in trial order)")
     parser.add_argument("--checkpoint", default="",
                         help="CMKA checkpoint (sources checkpoint and candidates)")
     parser.add_argument("--backbone-weights", default="", help="local DINOv2 weights file")
@@ -75,6 +84,15 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+def make_source(args: argparse.Namespace) -> KeypointSource:
+    """The keypoint source ``--source`` names, with its options."""
+    if args.source in PERCEPTION_SOURCES:
+        return PERCEPTION_SOURCES[args.source](args.checkpoint, args.backbone_weights)
+    if args.source == "pixels":
+        return PixelOracleKeypoints(args.pixel_noise_px, args.noise_seed)
+    return OracleKeypoints()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
     if args.trials < 1:
@@ -82,6 +100,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     if args.source in PERCEPTION_SOURCES and not args.checkpoint:
         print(f"mka-sim-eval: --source {args.source} needs --checkpoint", file=sys.stderr)
+        return 1
+    if args.source != "pixels" and args.pixel_noise_px:
+        print("mka-sim-eval: --pixel-noise-px applies to --source pixels only", file=sys.stderr)
         return 1
     try:
         config = load_closed_loop_config(args.config)
@@ -93,12 +114,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = replace(config, fgs=replace(config.fgs, hold_s=args.hold_s))
     for role, path in files.items():
         print(f"config {role}: {path}")
-    source = (PERCEPTION_SOURCES[args.source](args.checkpoint, args.backbone_weights)
-              if args.source in PERCEPTION_SOURCES else OracleKeypoints())
     results = []
     started = time.monotonic()
     try:
-        loop = ClosedLoop(source, config)
+        loop = ClosedLoop(make_source(args), config)
     except (FileNotFoundError, ValueError) as error:
         print(f"mka-sim-eval: {error}", file=sys.stderr)
         return 1
@@ -113,7 +132,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         loop.close()
     wall_s = time.monotonic() - started
     summary = summarise(results)
-    document = {"source": args.source, "checkpoint": args.checkpoint, "seed": args.seed,
+    document = {"source": args.source, "checkpoint": args.checkpoint,
+                "pixel_noise_px": args.pixel_noise_px, "noise_seed": args.noise_seed,
+                "seed": args.seed,
                 "trials": args.trials, "hold_s": config.fgs.hold_s,
                 "min_contact_force_n": config.min_contact_force_n,
                 "tpc_radius_m": config.tpc_radius_m, "wall_s": round(wall_s, 1),
@@ -121,7 +142,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.output:
         output = Path(args.output)
         output.write_text(json.dumps(document, indent=1))
-        write_summary_png(summary, f"mka-sim-eval {args.source}, seed {args.seed}, "
+        noise = f" ({args.pixel_noise_px:g} px noise)" if args.pixel_noise_px else ""
+        write_summary_png(summary, f"mka-sim-eval {args.source}{noise}, seed {args.seed}, "
                                    f"{args.trials} trials/task, {wall_s:.0f} s wall",
                           output.with_suffix(".png"))
     print(format_table(summary))

@@ -1,9 +1,13 @@
-"""Where the closed loop gets its 3 keypoints: ground truth (oracle), a CMKA checkpoint, or
-the best of that checkpoint's own candidates.
+"""Where the closed loop gets its 3 keypoints: ground truth (oracle), the ground truth's own
+pixels lifted from the frame, a CMKA checkpoint, or the best of that checkpoint's own
+candidates.
 
 A source returns role-ordered ``(3, 3)`` keypoints in ``base_link`` (m) for one rendered
 frame. :class:`OracleKeypoints` returns the scene's ground-truth triangle (tests KGT,
-planning and the hand without perception); :class:`CheckpointKeypoints` runs
+planning and the hand without perception); :class:`PixelOracleKeypoints` projects that
+triangle into the frame, optionally moves the pixels by Gaussian noise, and lifts them as
+the predictor lifts its keypoints: what a perfect (or a ``noise_px``-accurate) 2-D
+keypoint predictor would give from this camera; :class:`CheckpointKeypoints` runs
 ``mka_perception``'s :class:`~mka_perception.pipeline.KeypointPredictor` on the RGB-D frame;
 :class:`CandidateOracleKeypoints` runs the same request but gives each role the LMSC
 candidate nearest its ground truth: what a perfect selector would reach with these
@@ -34,6 +38,53 @@ class OracleKeypoints:
 
     def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
         return np.array(ground_truth_base, dtype=float)
+
+
+class PixelOracleKeypoints:
+    """The ground-truth contacts projected into the rendered frame (pinhole, the calibration's
+    camera; a contact hidden behind the tool projects onto the surface in front of it, as a
+    2-D annotation would), moved by ``noise_px`` (standard deviation per pixel coordinate,
+    drawn in trial order from ``noise_seed``), then lifted with the predictor's own lifting
+    (:class:`~mka_perception.geometry.lifting.KeypointLifter`: depth window, read on the
+    depth object mask only, base frame), all from the shipped defaults
+    (:class:`~mka_perception.pipeline.PredictorConfig`). A pixel without usable depth comes
+    back NaN, as the predictor's would."""
+
+    needs_images = True
+
+    def __init__(self, noise_px: float = 0.0, noise_seed: int = 0) -> None:
+        from mka_msgs_py.calibration import load_calibration
+        from mka_perception.geometry.lifting import KeypointLifter, LiftingConfig
+        from mka_perception.masks.depth_masks import DepthMaskSource
+        from mka_perception.pipeline import PredictorConfig
+
+        if not (noise_px >= 0.0 and np.isfinite(noise_px)):
+            raise ValueError(f"pixel noise must be a finite standard deviation >= 0 px, got {noise_px}")
+        config = PredictorConfig()
+        self._lifter = KeypointLifter(LiftingConfig(), load_calibration(config.calibration),
+                                      config.output_frame, config.depth_on_object_only)
+        self._masks = DepthMaskSource()
+        self.noise_px = float(noise_px)
+        self._rng = np.random.default_rng(noise_seed)
+
+    def pixels(self, ground_truth_base: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
+        """``(3, 2)`` pixels ``(u, v)`` of the ground-truth points, noise added."""
+        from mka_msgs_py.poses import invert, transform_points
+
+        from .ground_truth import project
+
+        camera = transform_points(invert(self._lifter.calibration.base_from_camera),
+                                  np.asarray(ground_truth_base, dtype=float))
+        pixels = project(camera, intrinsics)
+        return pixels + self._rng.normal(0.0, self.noise_px, pixels.shape) if self.noise_px else pixels
+
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
+        from mka_perception.pipeline import depth_image_to_metres
+
+        depth_m = depth_image_to_metres(depth_mm)
+        mask = self._masks.object_mask(depth_m, intrinsics)
+        return self._lifter.lift(self.pixels(ground_truth_base, intrinsics), depth_m, intrinsics,
+                                 mask)[1]
 
 
 class CheckpointKeypoints:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from mka_msgs_py.calibration import CellCalibration
 from mka_msgs_py.camera_info import Intrinsics
 from mka_msgs_py.poses import transform_points
 
@@ -188,3 +189,31 @@ def lift_keypoints(pixels: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsi
     if valid.any():
         points[valid] = deproject(pixels[valid], depths[valid], intrinsics)
     return LiftedKeypoints(points, depths, valid, reasons)
+
+
+class KeypointLifter:
+    """Colour-image pixels -> 3-D points in ``output_frame``, as the predictor lifts its
+    keypoints: :func:`lift_keypoints` with ``config`` (the depth read only on the object
+    mask's pixels when ``object_only``), then the calibration's extrinsic.
+    ``output_frame`` is the calibration's base frame or its camera frame."""
+
+    def __init__(self, config: LiftingConfig, calibration: CellCalibration, output_frame: str,
+                 object_only: bool = True) -> None:
+        if output_frame == calibration.camera_frame:
+            self.output_from_camera = np.eye(4)
+        elif output_frame == calibration.base_frame:
+            self.output_from_camera = calibration.base_from_camera
+        else:
+            raise ValueError(f"output_frame {output_frame!r} must be the calibration's base "
+                             f"frame {calibration.base_frame!r} or camera frame "
+                             f"{calibration.camera_frame!r}")
+        self.config, self.calibration, self.object_only = config, calibration, object_only
+
+    def lift(self, pixels: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics,
+             object_mask: np.ndarray | None) -> tuple[LiftedKeypoints, np.ndarray]:
+        """Pixels ``(K, 2)`` ``(u, v)`` on ``depth_m`` (metres, aligned to the colour image):
+        the camera-frame lift and its ``(K, 3)`` points in the output frame (NaN where
+        invalid)."""
+        lifted = lift_keypoints(pixels, depth_m, intrinsics, self.config,
+                                object_mask if self.object_only else None)
+        return lifted, lifted.transformed(self.output_from_camera)
