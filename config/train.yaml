@@ -1,5 +1,6 @@
-# mka-train defaults (ROS parameter layout; read by mka_perception.train). Reference run on
-# synthetic data with a RANDOM small ViT backbone (no DINOv2 weights exist in this environment).
+# mka-train defaults (ROS parameter layout; read by mka_perception.train). The shipped cell
+# checkpoint was trained with these on mka-sim-fah data, with a RANDOM small ViT backbone (no
+# DINOv2 weights exist in this environment); they were chosen earlier on cartoon data.
 mka_train:
   ros__parameters:
     epochs: 8

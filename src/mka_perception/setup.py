@@ -23,7 +23,6 @@ setup(
             "mka-train = mka_perception.train:main",
             "mka-pretrain-backbone = mka_perception.pretrain_backbone:main",
             "mka-eval = mka_perception.evaluate:main",
-            "mka-synth-fah = mka_perception.synth_fah:main",
             "mka-train-supervised = mka_perception.learning.supervised:main",
             "mka-ship-checkpoint = mka_perception.learning.provenance:main",
         ],

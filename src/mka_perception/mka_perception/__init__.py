@@ -24,9 +24,5 @@ Modules:
   ``KeypointPredictor.predict(rgb, depth, intrinsics, task) -> Prediction``.
 - :mod:`.pretrain_backbone` — ``mka-pretrain-backbone``: a part-aware backbone from rendered
   part masks (stand-in for DINOv2).
-- :mod:`.synth_fah` — ``mka-synth-fah``: write a synthetic FAH-format dataset (deterministic
-  from a seed).
-- :mod:`.synthetic` — Synthetic FAH-format data: procedurally assembled tools, ego/exo
-  images, LabelMe points, GT heatmaps.
 - :mod:`.train` — ``mka-train``: weakly supervised CMKA training on an FAH-layout dataset.
 """

@@ -44,7 +44,7 @@ import cv2
 import numpy as np
 from mka_grasp.gestures import GestureTable, load_gestures
 from mka_perception.evaluation.heatmaps import HeatmapConfig, heatmap_to_uint8, keypoints_to_heatmap
-from mka_perception.synthetic.fah_writer import labelme_json
+from mka_perception.learning.fah_dataset import labelme_json
 
 from .fah_render import FahRenderer, RenderConfig, RenderedImage
 from .tools import ToolSpec, load_tools, part_geom_name

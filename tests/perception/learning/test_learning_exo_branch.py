@@ -12,8 +12,8 @@ from mka_perception.learning.exo_branch import (CamHead, ExoConfig, extract_prot
                                                  part_select)
 from mka_perception.learning.losses import cosine_loss
 from mka_perception.learning.prompt_regions import object_mask, prompt_regions
-from mka_perception.synthetic.render import SceneConfig, ScenePainter
-from mka_perception.synthetic.tool_templates import TEMPLATES
+from .cartoon.render import SceneConfig, ScenePainter
+from .cartoon.tool_templates import TEMPLATES
 
 
 def test_cam_head_shapes():

@@ -1,4 +1,5 @@
-"""The synthetic FAH generator: layout, determinism, contacts on the tool, split separation."""
+"""The cartoon FAH generator (a test helper): layout, determinism, contacts on the tool,
+split separation."""
 from __future__ import annotations
 
 import filecmp
@@ -8,11 +9,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mka_perception.synth_fah import main as synth_main
-from mka_perception.synthetic.fah_writer import generate
-from mka_perception.synthetic.render import SceneConfig, ScenePainter, _binned_uniform
-from mka_perception.synthetic.tool_templates import TEMPLATES, template_for
-
+from .cartoon.fah_writer import generate
+from .cartoon.render import SceneConfig, ScenePainter, _binned_uniform
+from .cartoon.tool_templates import TEMPLATES, template_for
 from .conftest import TINY
 
 
@@ -65,8 +64,8 @@ def test_train_and_test_bins_are_disjoint():
     assert train_bins and test_bins and not train_bins & test_bins
 
 
-def test_unknown_pair_is_a_clear_error(tmp_path, capsys):
-    assert synth_main([str(tmp_path), "--pairs", "press_kettle", "--train-ego", "1"]) == 2
-    assert "press" in capsys.readouterr().err
+def test_unknown_pair_is_a_clear_error(tmp_path):
+    with pytest.raises(KeyError, match="press"):
+        generate(tmp_path, replace(TINY, pairs=("press_kettle",), train_ego=1))
     with pytest.raises(KeyError, match="no synthetic template"):
         template_for("hold", "teapot")

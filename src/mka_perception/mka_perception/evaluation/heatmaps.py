@@ -3,7 +3,7 @@
 Each keypoint becomes a filled regular polygon (5 vertices, radius ≈ 50 px at 448 px)
 and the sum is Gaussian-blurred (σ ≈ 22.7 px at 448 px). Both lengths are given as a
 fraction of the image's shorter side so that any image size draws the same shape.
-The synthetic generator renders its ground truth with the same function.
+``mka-sim-fah`` renders its ground truth with the same function.
 """
 from __future__ import annotations
 

@@ -93,6 +93,17 @@ def read_gray(path: Path) -> np.ndarray:
     return gray
 
 
+def labelme_json(image_name: str, point_xy: np.ndarray, label: str, size: int) -> dict:
+    """A LabelMe document holding one point shape ``point_xy`` (x, y pixels) on a square
+    ``size`` image: what :func:`read_labelme_point` reads back."""
+    return {
+        "version": "5.0.1", "flags": {}, "imagePath": image_name, "imageData": None,
+        "imageHeight": size, "imageWidth": size,
+        "shapes": [{"label": label, "points": [[float(point_xy[0]), float(point_xy[1])]],
+                    "group_id": None, "shape_type": "point", "flags": {}}],
+    }
+
+
 def read_labelme_point(path: Path) -> tuple[float, float]:
     """First point of the first shape of a LabelMe file."""
     try:

@@ -1,4 +1,4 @@
-"""Writing a synthetic dataset in the FAH folder layout (docs/design.md section 7).
+"""Writing a cartoon dataset in the FAH folder layout (docs/design.md section 7).
 
 ``<root>/Seen/trainset/{exocentric,egocentric}/<aff>/<tool>/``, ``<root>/Seen/testset/egocentric/...``
 and ``<root>/Seen/testset/GT/<aff>/<tool>/<stem>_heatmap.png``. Ego images carry a LabelMe
@@ -16,7 +16,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ..evaluation.heatmaps import HeatmapConfig, heatmap_to_uint8, keypoints_to_heatmap
+from mka_perception.evaluation.heatmaps import HeatmapConfig, heatmap_to_uint8, keypoints_to_heatmap
+from mka_perception.learning.fah_dataset import labelme_json
+
 from .render import SceneConfig, ScenePainter
 from .tool_templates import DEFAULT_PAIRS, template_for
 
@@ -41,16 +43,6 @@ class SynthConfig:
     jpeg_quality: int = 95
     scene: SceneConfig = field(default_factory=SceneConfig)
     heatmap: HeatmapConfig = field(default_factory=HeatmapConfig)
-
-
-def labelme_json(image_name: str, point_xy: np.ndarray, label: str, size: int) -> dict:
-    """A LabelMe document holding one point shape."""
-    return {
-        "version": "5.0.1", "flags": {}, "imagePath": image_name, "imageData": None,
-        "imageHeight": size, "imageWidth": size,
-        "shapes": [{"label": label, "points": [[float(point_xy[0]), float(point_xy[1])]],
-                    "group_id": None, "shape_type": "point", "flags": {}}],
-    }
 
 
 def _split_pair(pair: str) -> tuple[str, str]:
