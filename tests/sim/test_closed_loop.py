@@ -95,6 +95,20 @@ def test_cli_pixel_source_runs_a_trial_and_records_its_noise(tmp_path, capsys):
     assert len(document["results"]) == 1 and "| hold_kettle | 1 |" in capsys.readouterr().out
 
 
+def test_cli_calibration_places_the_camera_for_scene_and_source(tmp_path, capsys):
+    camera = tmp_path / "camera.yaml"
+    document = yaml.safe_load(resolve_config("cell_calibration.yaml").read_text())
+    document["camera_extrinsic"]["xyz"][2] += 0.05                       # 5 cm higher
+    camera.write_text(yaml.safe_dump(document))
+    output = tmp_path / "eval.json"
+    assert main(["--tasks", "Hold Kettle", "--trials", "1", "--source", "pixels",
+                 "--calibration", str(camera), "--output", str(output)]) == 0
+    assert json.loads(output.read_text())["files"]["camera"] == str(camera)
+    assert f"config camera: {camera}" in capsys.readouterr().out
+    assert main(["--tasks", "Hold Kettle", "--trials", "1", "--calibration",
+                 str(tmp_path / "missing.yaml")]) == 1
+
+
 def test_cli_pixel_noise_needs_the_pixel_source(capsys):
     assert main(["--tasks", "Hold Kettle", "--trials", "1", "--pixel-noise-px", "3"]) == 1
     assert "--pixel-noise-px applies to --source pixels" in capsys.readouterr().err

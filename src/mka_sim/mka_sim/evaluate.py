@@ -77,6 +77,10 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--checkpoint", default="",
                         help="CMKA checkpoint (sources checkpoint and candidates)")
     parser.add_argument("--backbone-weights", default="", help="local DINOv2 weights file")
+    parser.add_argument("--calibration", default="",
+                        help="cell calibration YAML whose camera_extrinsic places the sim camera "
+                             "and the extrinsic perception lifts with (default: the scene's, "
+                             "config/cell_calibration.yaml): compare camera mounts")
     parser.add_argument("--hold-s", type=float, default=None,
                         help="hold time for FGS, simulated seconds (default: the config's)")
     parser.add_argument("--output", default="",
@@ -84,12 +88,14 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def make_source(args: argparse.Namespace) -> KeypointSource:
-    """The keypoint source ``--source`` names, with its options."""
+def make_source(args: argparse.Namespace, camera_calibration: str) -> KeypointSource:
+    """The keypoint source ``--source`` names, with its options; a source that reads the
+    frame lifts with ``camera_calibration``, the file the scene's camera comes from."""
     if args.source in PERCEPTION_SOURCES:
-        return PERCEPTION_SOURCES[args.source](args.checkpoint, args.backbone_weights)
+        return PERCEPTION_SOURCES[args.source](args.checkpoint, args.backbone_weights,
+                                               camera_calibration)
     if args.source == "pixels":
-        return PixelOracleKeypoints(args.pixel_noise_px, args.noise_seed)
+        return PixelOracleKeypoints(args.pixel_noise_px, args.noise_seed, camera_calibration)
     return OracleKeypoints()
 
 
@@ -106,7 +112,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     try:
         config = load_closed_loop_config(args.config)
-        files = {"sim": str(resolve_config(args.config)), **config.files.resolved()}
+        if args.calibration:
+            config = replace(config, scene=replace(config.scene, calibration=args.calibration))
+        files = {"sim": str(resolve_config(args.config)), **config.files.resolved(),
+                 "camera": str(resolve_config(config.scene.calibration))}
     except (FileNotFoundError, ValueError) as error:
         print(f"mka-sim-eval: {error}", file=sys.stderr)
         return 1
@@ -117,7 +126,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = []
     started = time.monotonic()
     try:
-        loop = ClosedLoop(make_source(args), config)
+        loop = ClosedLoop(make_source(args, config.scene.calibration), config)
     except (FileNotFoundError, ValueError) as error:
         print(f"mka-sim-eval: {error}", file=sys.stderr)
         return 1

@@ -47,12 +47,13 @@ class PixelOracleKeypoints:
     drawn in trial order from ``noise_seed``), then lifted with the predictor's own lifting
     (:class:`~mka_perception.geometry.lifting.KeypointLifter`: depth window, read on the
     depth object mask only, base frame), all from the shipped defaults
-    (:class:`~mka_perception.pipeline.PredictorConfig`). A pixel without usable depth comes
-    back NaN, as the predictor's would."""
+    (:class:`~mka_perception.pipeline.PredictorConfig`); ``calibration`` (a cell calibration
+    file, empty = the predictor's) must place the camera the frame was rendered from. A
+    pixel without usable depth comes back NaN, as the predictor's would."""
 
     needs_images = True
 
-    def __init__(self, noise_px: float = 0.0, noise_seed: int = 0) -> None:
+    def __init__(self, noise_px: float = 0.0, noise_seed: int = 0, calibration: str = "") -> None:
         from mka_msgs_py.calibration import load_calibration
         from mka_perception.geometry.lifting import KeypointLifter, LiftingConfig
         from mka_perception.masks.depth_masks import DepthMaskSource
@@ -61,7 +62,8 @@ class PixelOracleKeypoints:
         if not (noise_px >= 0.0 and np.isfinite(noise_px)):
             raise ValueError(f"pixel noise must be a finite standard deviation >= 0 px, got {noise_px}")
         config = PredictorConfig()
-        self._lifter = KeypointLifter(LiftingConfig(), load_calibration(config.calibration),
+        self._lifter = KeypointLifter(LiftingConfig(),
+                                      load_calibration(calibration or config.calibration),
                                       config.output_frame, config.depth_on_object_only)
         self._masks = DepthMaskSource()
         self.noise_px = float(noise_px)
