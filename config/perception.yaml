@@ -73,7 +73,8 @@ keypoint_node:
       use_box: true
       prompt_spacing_px: 15
     lifting:
-      window_px: 4
+      min_window_px: 1              # depth window half-width, px: grows from 3x3 ...
+      window_px: 4                  # ... to 9x9 until min_valid_fraction of it is usable
       min_valid_fraction: 0.25
       min_depth_m: 0.1
       max_depth_m: 5.0

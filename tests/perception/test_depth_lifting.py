@@ -1,5 +1,6 @@
 """Depth lifting: exact 3D on analytic planes (with and without lens distortion), window
-median over holes, NaN/zero/out-of-range depth flagged with a reason, 16UC1 mm input."""
+median over holes, a window that grows only as far as it must, NaN/zero/out-of-range depth
+flagged with a reason, 16UC1 mm input."""
 from __future__ import annotations
 
 import cv2
@@ -38,7 +39,7 @@ def test_tilted_plane_points_lie_on_the_plane_to_1e6():
     normal = np.array([0.0, 0.4, 1.0]) / np.linalg.norm([0.0, 0.4, 1.0])
     depth = plane_depth(intrinsics, normal, 0.7)
     pixels = np.array([[30, 20], [320, 240], [500, 400], [639, 479]])
-    lifted = lift_keypoints(pixels, depth, intrinsics, LiftingConfig(window_px=0))
+    lifted = lift_keypoints(pixels, depth, intrinsics, LiftingConfig(min_window_px=0, window_px=0))
     np.testing.assert_allclose(lifted.points @ normal, 0.7, atol=1e-6)
     np.testing.assert_allclose(lifted.points[:, 2], depth[pixels[:, 1], pixels[:, 0]], atol=1e-12)
 
@@ -75,6 +76,29 @@ def test_holes_nan_zero_and_range_give_invalid_keypoints_with_reasons():
     assert "outside" in lifted.reasons[4]
     assert np.isnan(lifted.points[~lifted.valid]).all()
     assert lifted.depth_m[3] == pytest.approx(0.5)
+
+
+def test_the_window_stays_on_a_small_part_and_grows_only_off_the_object():
+    intrinsics = Intrinsics(64, 48, np.array([[50.0, 0, 32], [0, 50.0, 24], [0, 0, 1]]))
+    depth = np.full((48, 64), 0.80)
+    depth[18:23, 28:33] = 0.75                      # a 5x5-pixel part 5 cm in front
+    mask = np.zeros((48, 64), bool)
+    mask[10:40, 10:50] = True
+    part, off_object = np.array([[30, 20]]), np.array([[51, 20]])   # 2 px right of the mask
+    growing = lift_keypoints(part, depth, intrinsics, LiftingConfig(min_window_px=1, window_px=4), mask)
+    fixed = lift_keypoints(part, depth, intrinsics, LiftingConfig(min_window_px=4, window_px=4), mask)
+    assert growing.depth_m[0] == pytest.approx(0.75) and fixed.depth_m[0] == pytest.approx(0.80)
+    reached = lift_keypoints(off_object, depth, intrinsics, LiftingConfig(min_window_px=1, window_px=4), mask)
+    assert reached.valid[0] and reached.depth_m[0] == pytest.approx(0.80)
+    small = lift_keypoints(off_object, depth, intrinsics, LiftingConfig(min_window_px=1, window_px=1), mask)
+    assert not small.valid[0] and "off the object mask" in small.reasons[0]
+
+
+def test_lifting_windows_must_be_ordered():
+    with pytest.raises(ValueError, match="min_window_px"):
+        LiftingConfig(min_window_px=3, window_px=2)
+    with pytest.raises(ValueError, match="min_window_px"):
+        LiftingConfig(min_window_px=-1)
 
 
 def test_16uc1_millimetres_and_object_mask_restriction():

@@ -65,7 +65,7 @@ def test_unknown_task_no_object_and_bad_input(predictor):
 
 
 def test_hole_at_a_keypoint_gives_invalid_prediction_with_reason():
-    predictor = KeypointPredictor(PredictorConfig(), lifting=LiftingConfig(window_px=0),
+    predictor = KeypointPredictor(PredictorConfig(), lifting=LiftingConfig(min_window_px=0, window_px=0),
                                   model=tiny_model(merge_radius_px=2.0))
     first = predictor.predict(SCENE.rgb, SCENE.depth_m, SCENE.intrinsics, "press drill")
     # the same object masks again: a hole on the RANSAC sampling grid could otherwise move

@@ -2,9 +2,10 @@
 
 Depth is in metres with NaN for invalid pixels (see ``mka_msgs_py.images.depth_to_metres``
 for 16UC1 mm / 32FC1 m messages). Around each keypoint, the valid depth values of a
-``(2*window_px+1)^2`` window (restricted to the object mask when one is given) are
-reduced with the median; fewer than ``min_valid_fraction`` of the window valid makes
-the keypoint invalid, with a reason. A lens model that does not invert over the image
+``(2r+1)^2`` window (restricted to the object mask when one is given) are reduced with the
+median, ``r`` the smallest half-width from ``min_window_px`` to ``window_px`` at which at
+least ``min_valid_fraction`` of the window is valid; none such makes the keypoint invalid,
+with a reason. A lens model that does not invert over the image
 (:func:`check_lens_model`) is refused with a ``ValueError``. Deprojection uses the full distortion model
 (``cv2.undistortPoints`` iterated to 1e-14; ``cv2.fisheye`` for ``equidistant``), in the colour optical
 frame (x right, y down, z forward), metres. Pixel ``(u, v)`` is the column/row index,
@@ -26,18 +27,28 @@ _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-
 
 @dataclass
 class LiftingConfig:
-    """``window_px`` half-width of the depth window (pixels); depth limits in metres;
+    """``min_window_px`` / ``window_px``: smallest / largest half-width of the depth window,
+    pixels. The window grows from the smallest until ``min_valid_fraction`` of it is usable:
+    a keypoint on the object reads the 3x3 median around it (``min_window_px`` 1, ~4 mm at
+    0.9 m, small enough to stay on a 5 mm switch pad), one just off the object mask or on a
+    hole reads a wider one (up to 9x9); depth limits in metres;
     ``max_undistortion_error_px``: largest pixel error of undistorting and re-distorting
     points over the image; ``max_distortion_scale``: largest factor by which distortion may
     stretch or shrink a pixel's distance from the principal point; beyond either the lens
     model is refused (see :func:`check_lens_model`)."""
 
+    min_window_px: int = 1
     window_px: int = 4
     min_valid_fraction: float = 0.25
     min_depth_m: float = 0.1
     max_depth_m: float = 5.0
     max_undistortion_error_px: float = 0.5
     max_distortion_scale: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.min_window_px <= self.window_px:
+            raise ValueError(f"lifting windows must satisfy 0 <= min_window_px "
+                             f"({self.min_window_px}) <= window_px ({self.window_px})")
 
 
 @dataclass(frozen=True)
@@ -61,24 +72,26 @@ class LiftedKeypoints:
 
 def sample_depth(depth_m: np.ndarray, pixel: np.ndarray, config: LiftingConfig,
                  mask: np.ndarray | None = None) -> tuple[float, str]:
-    """Median valid depth around ``pixel`` ``(u, v)``; ``(nan, reason)`` when unusable."""
+    """Median valid depth of the smallest window around ``pixel`` ``(u, v)`` (half-width
+    ``min_window_px`` .. ``window_px``) that is at least ``min_valid_fraction`` usable;
+    ``(nan, reason)`` when even the largest is not."""
     height, width = depth_m.shape
     u, v = int(round(float(pixel[0]))), int(round(float(pixel[1])))
     if not (0 <= u < width and 0 <= v < height):
         return float("nan"), f"pixel ({u}, {v}) is outside the {width}x{height} depth image"
-    r = config.window_px
-    rows, cols = slice(max(0, v - r), v + r + 1), slice(max(0, u - r), u + r + 1)
-    window = depth_m[rows, cols]
-    usable = np.isfinite(window) & (window >= config.min_depth_m) & (window <= config.max_depth_m)
-    if mask is not None:
-        usable &= mask[rows, cols]
-    needed = max(1, int(np.ceil(config.min_valid_fraction * (2 * r + 1) ** 2)))
-    count = int(usable.sum())
-    if count < needed:
-        return float("nan"), (f"only {count} valid depth pixels around ({u}, {v}), need {needed} "
-                              f"(holes, out of range {config.min_depth_m}-{config.max_depth_m} m"
-                              f"{', or off the object mask' if mask is not None else ''})")
-    return float(np.median(window[usable])), ""
+    for r in range(config.min_window_px, config.window_px + 1):
+        rows, cols = slice(max(0, v - r), v + r + 1), slice(max(0, u - r), u + r + 1)
+        window = depth_m[rows, cols]
+        usable = np.isfinite(window) & (window >= config.min_depth_m) & (window <= config.max_depth_m)
+        if mask is not None:
+            usable &= mask[rows, cols]
+        needed = max(1, int(np.ceil(config.min_valid_fraction * (2 * r + 1) ** 2)))
+        count = int(usable.sum())
+        if count >= needed:
+            return float(np.median(window[usable])), ""
+    return float("nan"), (f"only {count} valid depth pixels around ({u}, {v}), need {needed} "
+                          f"(holes, out of range {config.min_depth_m}-{config.max_depth_m} m"
+                          f"{', or off the object mask' if mask is not None else ''})")
 
 
 def normalised_rays(pixels: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
