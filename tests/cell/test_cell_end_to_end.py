@@ -15,6 +15,7 @@ import queue
 import signal
 import subprocess
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -234,12 +235,17 @@ def test_sigterm_while_waiting_shuts_the_cell_down(tmp_path, recording):
             seen.append(lines.get(timeout=300.0))  # however slow start-up is under load
             assert seen[-1] or process.poll() is None, "".join(seen)
         process.send_signal(signal.SIGTERM)
-        process.wait(timeout=60.0)
+        try:
+            process.wait(timeout=60.0)
+        except subprocess.TimeoutExpired:               # say where it hangs, then fail
+            process.send_signal(signal.SIGUSR1)
+            time.sleep(2.0)
+            process.kill()
         while seen[-1]:
             seen.append(lines.get(timeout=10.0))
         output = "".join(seen)
     finally:
         if process.poll() is None:
             process.kill()
-    assert process.returncode == 130, output
+    assert process.returncode == 130, output[-6000:]
     assert "interrupted, shutting down" in output

@@ -1,8 +1,11 @@
 """node_tools on live rclpy nodes: typed read-only parameters, the diagnostics reporter's
 liveness (republish at >= 1 Hz), standing conditions that a later "ready" cannot hide,
-and stamp validation."""
+stamp validation, and the stack dump on SIGUSR1."""
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from dataclasses import dataclass
 
 import pytest
@@ -202,3 +205,15 @@ def test_stamp_to_ns_is_exact_where_seconds_as_a_float_are_not():
     assert stamp_to_ns(Time(sec=0, nanosec=1)) == 1
     with pytest.raises(ValueError, match="nanosec"):  # would name the instant 2.0 s
         stamp_to_ns(Time(sec=1, nanosec=1_000_000_000))
+
+
+def test_sigusr1_prints_every_threads_stack_and_the_process_goes_on():
+    script = ("import os, signal\n"
+              "from mka_msgs_py.node_tools import install_signal_halt\n"
+              "install_signal_halt(lambda: None)\n"
+              "os.kill(os.getpid(), signal.SIGUSR1)\n"
+              "print('still running')\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60, env=dict(os.environ))
+    assert done.returncode == 0 and "still running" in done.stdout
+    assert "Current thread" in done.stderr and "File" in done.stderr

@@ -6,6 +6,7 @@ never imports it.
 from __future__ import annotations
 
 import dataclasses
+import faulthandler
 import signal
 import threading
 import traceback
@@ -274,7 +275,10 @@ def install_signal_halt(halt: Callable[[], None]) -> None:
     longer publish the stop that halts a moving arm. Call ``rclpy.init(...,
     signal_handler_options=SignalHandlerOptions.NO)`` first and spin with
     :func:`spin_until_shutdown`, which returns to Python often enough for the handler.
+    SIGUSR1 prints every thread's stack to stderr (``kill -USR1 <pid>``), for a process
+    that does not end.
     """
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     def handler(signum: int, frame: Any) -> None:
         try:
             halt()
