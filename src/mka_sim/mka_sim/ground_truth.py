@@ -37,12 +37,19 @@ def visible(points_camera: np.ndarray, pixels: np.ndarray, depth_m: np.ndarray,
     return out
 
 
+def camera_pixels(points_base: np.ndarray, calibration: CellCalibration,
+                  intrinsics: Intrinsics) -> tuple[np.ndarray, np.ndarray]:
+    """``(n, 3)`` base_link points in the calibration's camera: optical-frame points (m) and
+    their pixels ``(n, 2)``."""
+    camera = transform_points(invert(calibration.base_from_camera), points_base)
+    return camera, project(camera, intrinsics)
+
+
 def camera_view(points_base: np.ndarray, calibration: CellCalibration, intrinsics: Intrinsics,
                 depth_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[bool]]:
     """``(n, 3)`` base_link points as the cell camera sees them: optical-frame points (m),
     pixels ``(n, 2)`` and :func:`visible` against the noise-free depth ``depth_m`` (m)."""
-    camera = transform_points(invert(calibration.base_from_camera), points_base)
-    pixels = project(camera, intrinsics)
+    camera, pixels = camera_pixels(points_base, calibration, intrinsics)
     return camera, pixels, visible(camera, pixels, depth_m)
 
 

@@ -71,13 +71,10 @@ class PixelOracleKeypoints:
 
     def pixels(self, ground_truth_base: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
         """``(3, 2)`` pixels ``(u, v)`` of the ground-truth points, noise added."""
-        from mka_msgs_py.poses import invert, transform_points
+        from .ground_truth import camera_pixels
 
-        from .ground_truth import project
-
-        camera = transform_points(invert(self._lifter.calibration.base_from_camera),
-                                  np.asarray(ground_truth_base, dtype=float))
-        pixels = project(camera, intrinsics)
+        pixels = camera_pixels(np.asarray(ground_truth_base, dtype=float),
+                               self._lifter.calibration, intrinsics)[1]
         return pixels + self._rng.normal(0.0, self.noise_px, pixels.shape) if self.noise_px else pixels
 
     def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
