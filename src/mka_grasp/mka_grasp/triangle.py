@@ -52,8 +52,9 @@ def as_triangle(points: np.ndarray) -> np.ndarray:
     if not np.isfinite(points).all():
         bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(~np.isfinite(points).all(axis=1))]
         raise KeypointError(KeypointError.NON_FINITE, f"keypoints {bad} are not finite")
-    if np.abs(points).max() > MAX_COORDINATE_M:
-        bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(np.abs(points).max(axis=1) > MAX_COORDINATE_M)]
+    too_far = np.abs(points).max(axis=1) > MAX_COORDINATE_M
+    if too_far.any():
+        bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(too_far)]
         raise KeypointError(KeypointError.OUT_OF_RANGE,
                             f"keypoints {bad} have coordinates beyond {MAX_COORDINATE_M:g} m")
     return points
