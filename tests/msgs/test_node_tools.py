@@ -1,6 +1,6 @@
 """node_tools on live rclpy nodes: typed read-only parameters, the diagnostics reporter's
 liveness (republish at >= 1 Hz), standing conditions that a later "ready" cannot hide,
-stamp validation, and the stack dump on SIGUSR1."""
+stamp validation, the stack dump on SIGUSR1 and the shutdown deadline after SIGTERM."""
 from __future__ import annotations
 
 import os
@@ -217,3 +217,36 @@ def test_sigusr1_prints_every_threads_stack_and_the_process_goes_on():
                           timeout=60, env=dict(os.environ))
     assert done.returncode == 0 and "still running" in done.stdout
     assert "Current thread" in done.stderr and "File" in done.stderr
+
+
+def _run_script(script: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60, env=dict(os.environ))
+
+
+def test_a_teardown_that_blocks_after_sigterm_ends_at_the_deadline_with_every_stack():
+    done = _run_script("import os, signal, time\n"
+                       "from mka_msgs_py.node_tools import install_signal_halt\n"
+                       "install_signal_halt(lambda: print('halted', flush=True), 1.0)\n"
+                       "os.kill(os.getpid(), signal.SIGTERM)\n"
+                       "print('teardown blocks', flush=True)\n"
+                       "time.sleep(50)\n")
+    assert done.returncode == 1
+    assert done.stdout.split() == ["halted", "teardown", "blocks"]
+    assert "Timeout" in done.stderr and 'File "<string>", line 6' in done.stderr  # the sleep
+
+
+def test_a_teardown_that_ends_after_sigterm_is_not_held_by_the_deadline():
+    done = _run_script("import os, signal\n"
+                       "from mka_msgs_py.node_tools import install_signal_halt\n"
+                       "install_signal_halt(lambda: None, 600.0)\n"
+                       "os.kill(os.getpid(), signal.SIGTERM)\n"
+                       "os.kill(os.getpid(), signal.SIGINT)\n"
+                       "print('done')\n")
+    assert done.returncode == 0 and done.stdout == "done\n" and "Timeout" not in done.stderr
+
+
+def test_the_shutdown_deadline_must_be_positive():
+    from mka_msgs_py.node_tools import install_signal_halt
+    with pytest.raises(ValueError, match="shutdown_deadline_s"):
+        install_signal_halt(lambda: None, 0.0)

@@ -268,7 +268,13 @@ class DiagnosticsReporter:
             self._node.get_logger().error(message)
 
 
-def install_signal_halt(halt: Callable[[], None]) -> None:
+SHUTDOWN_DEADLINE_S = 30.0
+"""Seconds a process may take to end after SIGINT/SIGTERM (see :func:`install_signal_halt`).
+A clean teardown takes 2-5 s; ``ros2 launch`` escalates to SIGKILL after its own timeouts."""
+
+
+def install_signal_halt(halt: Callable[[], None],
+                        shutdown_deadline_s: float = SHUTDOWN_DEADLINE_S) -> None:
     """On SIGINT/SIGTERM run ``halt()`` while rclpy still works, then shut rclpy down.
 
     rclpy's own handlers shut the context down inside the signal, so a node could no
@@ -277,9 +283,21 @@ def install_signal_halt(halt: Callable[[], None]) -> None:
     :func:`spin_until_shutdown`, which returns to Python often enough for the handler.
     SIGUSR1 prints every thread's stack to stderr (``kill -USR1 <pid>``), for a process
     that does not end.
+
+    A signal also arms a deadline: a process still running ``shutdown_deadline_s`` seconds
+    after it (its teardown blocked somewhere) prints every thread's stack to stderr and
+    exits with status 1 (``faulthandler.dump_traceback_later``, a C watchdog thread that
+    needs no Python lock), so SIGTERM always ends it. ``halt()`` has run by then.
     """
+    if shutdown_deadline_s <= 0.0:
+        raise ValueError(f"shutdown_deadline_s must be > 0, got {shutdown_deadline_s}")
     faulthandler.register(signal.SIGUSR1, all_threads=True)
+    deadline_armed = threading.Event()
+
     def handler(signum: int, frame: Any) -> None:
+        if not deadline_armed.is_set():         # a second Ctrl-C does not postpone it
+            deadline_armed.set()
+            faulthandler.dump_traceback_later(shutdown_deadline_s, exit=True)
         try:
             halt()
         finally:
