@@ -88,6 +88,23 @@ def test_a_bad_reset_changes_nothing(demo_world):
     np.testing.assert_allclose(demo_world.tool_pose("drill"), before)
 
 
+@pytest.mark.parametrize("register", [regs.SPEED_SET, regs.FORCE_SET], ids=lambda r: r.name)
+def test_both_simulated_hands_keep_a_setting_written_outside_0_to_1000(demo_world, register):
+    """The MuJoCo hand and the byte-level virtual hand answer raw register writes alike:
+    -1 (hold) and values outside 0..1000 leave that finger's setting unchanged."""
+    from mka_ur5_inspire.hand.simulator import SimConfig, VirtualHand
+    demo_world.reset(0)
+    answers = set()
+    for bank in (VirtualHand(SimConfig()), demo_world.hand):
+        before = tuple(bank.read_words(register.address, 6))
+        assert bank.write_words(register.address, [2000, -5, 300, -1, 1000, 0])
+        answers.add((before, tuple(bank.read_words(register.address, 6))))
+    demo_world.reset(0)
+    assert len(answers) == 1, answers
+    (before, after), = answers
+    assert after == (before[0], before[1], 300, before[3], 1000, 0)
+
+
 def test_angle_set_moves_the_mujoco_fingers_and_angle_act_reads_them(demo_world):
     demo_world.reset(0)
     bank = demo_world.hand

@@ -4,7 +4,9 @@ Pure Python and time-driven: every access first advances the fingers to "now" in
 small steps, so no thread is needed. The wire servers (``sim_serial``, ``sim_modbus``)
 put this bank behind the real byte protocol and Modbus TCP.
 
-Per finger: it moves towards ANGLE_SET at ``max_rate * SPEED_SET / 1000`` units/s.
+Per finger: it moves towards ANGLE_SET at ``max_rate * SPEED_SET / 1000`` units/s. A
+set-point register value of -1 (hold) or outside 0..1000 leaves that finger's setting as
+it was (ANGLE_SET, POS_SET, SPEED_SET and FORCE_SET alike, as in mka_sim's MuJoCo hand).
 Closing (decreasing angle) towards a target past ``object_positions[i]`` it stops at
 the object and presses on: force rises by ``contact_stiffness`` per unit of travel the
 motor still makes, until FORCE_SET is reached (STATUS force_reached); the force
@@ -181,14 +183,11 @@ class VirtualHand(RegisterBank):
                     if finger.status in (regs.STATUS_STALL, regs.STATUS_FORCE_REACHED,
                                          regs.STATUS_POSITION_REACHED):
                         finger.status = regs.STATUS_GRASPING
-        elif register.name == "SPEED_SET":
+        elif register.name in ("SPEED_SET", "FORCE_SET"):   # -1 or outside 0..1000: unchanged
+            attribute = "speed" if register.name == "SPEED_SET" else "force_limit"
             for finger, value in zip(fingers, values):
-                if value != VALUE_HOLD:
-                    finger.speed = max(0, min(1000, value))
-        elif register.name == "FORCE_SET":
-            for finger, value in zip(fingers, values):
-                if value != VALUE_HOLD:
-                    finger.force_limit = max(0, min(1000, value))
+                if value != VALUE_HOLD and 0 <= value <= 1000:
+                    setattr(finger, attribute, value)
         elif register.name == "CLEAR_ERROR" and values[0]:
             for finger in fingers:
                 finger.error = 0
