@@ -47,6 +47,38 @@ def test_other_topics_join_the_frame_with_the_nearest_stamp_within_tolerance(tmp
             index.frame(1)
 
 
+def test_a_frame_is_read_from_the_span_of_its_log_times_only(tmp_path):
+    """Members logged apart (camera_info 10 ms before colour, depth 30 ms after) are all
+    found, and serving a frame reads no message outside their span."""
+    path = tmp_path / "spread"
+    with RecordingWriter(path) as writer:
+        for index in range(4):
+            stamp = START_NS + index * PERIOD_NS
+            rgb, depth = frame_arrays(index)
+            writer.write(CAMERA_INFO_TOPIC, camera_info_message(INTRINSICS, CAMERA_FRAME, stamp),
+                         stamp - 10_000_000)
+            writer.write(COLOR_TOPIC, image_message(rgb, "rgb8", CAMERA_FRAME, stamp), stamp)
+            writer.write(DEPTH_TOPIC, image_message(depth, "16UC1", CAMERA_FRAME, stamp),
+                         stamp + 30_000_000)
+    with Recording(path) as recording:
+        index = FrameIndex(recording, TOPICS, COLOR_TOPIC)
+        read, messages = [], recording.messages
+
+        def counted(*args, **kwargs):
+            for message in messages(*args, **kwargs):
+                read.append(message.log_time_ns)
+                yield message
+
+        recording.messages = counted
+        frame = index.frame(2)
+        stamp = START_NS + 2 * PERIOD_NS
+        assert sorted(m.topic for m in frame.messages) == sorted(TOPICS)
+        assert sorted(read) == [stamp - 10_000_000, stamp, stamp + 30_000_000]
+        assert frame.earliest_ns == stamp - 10_000_000
+        window = [m.log_time_ns for m in messages(TOPICS, stamp, stamp + 30_000_000)]
+        assert window == [stamp], "the span is half-open: [start_ns, stop_ns)"
+
+
 @pytest.mark.parametrize("bad", [FRAMES, -1, 99, "2", 1.0, True])
 def test_a_frame_outside_the_recording_is_a_clear_error(tiny_mcap, bad):
     with Recording(tiny_mcap) as recording:

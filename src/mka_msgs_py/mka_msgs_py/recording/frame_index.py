@@ -59,7 +59,8 @@ class FrameIndex:
 
     ``frame_topic`` (one of ``topics``) defines the frames; ``tolerance_s`` is how far
     another topic's header stamp may lie from the frame's colour stamp, seconds. Building
-    the index decodes each message once (only its header is kept).
+    the index decodes each message once (only its header is kept); serving a frame reads
+    only the span of log times its messages cover.
     """
 
     def __init__(self, recording: Recording, topics: Sequence[str], frame_topic: str,
@@ -88,7 +89,8 @@ class FrameIndex:
         and is complete."""
         members = self._members(index)
         wanted = {(entry.topic, entry.log_time_ns) for entry in members}
-        messages = [m for m in self._recording.messages(self._topics)
+        span = [entry.log_time_ns for entry in members]
+        messages = [m for m in self._recording.messages(self._topics, min(span), max(span) + 1)
                     if (m.topic, m.log_time_ns) in wanted]
         return RecordedFrame(index, messages, members[0].stamp_ns,
                              min(min(e.log_time_ns, e.stamp_ns) for e in members))

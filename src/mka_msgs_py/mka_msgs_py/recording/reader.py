@@ -70,15 +70,18 @@ class Recording:
     def message_count(self, topic: str) -> int:
         return sum(c.msgcount for c in self._reader.connections if c.topic == topic)
 
-    def messages(self, topics: Sequence[str] | None = None) -> Iterator[RecordedMessage]:
-        """Messages on ``topics`` (all when ``None``) in log-time order."""
+    def messages(self, topics: Sequence[str] | None = None, start_ns: int | None = None,
+                 stop_ns: int | None = None) -> Iterator[RecordedMessage]:
+        """Messages on ``topics`` (all when ``None``) in log-time order, those logged in
+        ``[start_ns, stop_ns)`` when given (ns; the storage reads only that span)."""
         if topics is not None:
             missing = [topic for topic in topics if topic not in self.topics]
             if missing:
                 raise MissingTopicsError(str(self.path), missing, sorted(self.topics))
         connections = [c for c in self._reader.connections
                        if topics is None or c.topic in topics]
-        for connection, timestamp, rawdata in self._reader.messages(connections=connections):
+        for connection, timestamp, rawdata in self._reader.messages(connections=connections,
+                                                                    start=start_ns, stop=stop_ns):
             yield RecordedMessage(connection.topic, connection.msgtype, int(timestamp),
                                   bytes(rawdata))
 
