@@ -39,6 +39,14 @@ mka_sim_eval:
     sample_period_s: 0.1                # hold sampling period
     min_contact_force_n: 1.0            # functional finger on the functional geom: normal force above this (N)
     tpc_radius_m: 0.02                  # TPC: radius of each role's contact region around its GT contact
+    camera:                   # the trial's frame: the recorder's sensor above (noise drawn per trial)
+      width: 640
+      height: 480
+      focal_px: 615.0
+      min_depth_m: 0.15
+      max_depth_m: 3.0
+      depth_noise_at_1m: 0.001
+      hole_fraction: 0.002
     placement:
       x_range: [0.42, 0.58]     # tool position in base_link (m)
       y_range: [-0.12, 0.12]

@@ -8,7 +8,8 @@ import pytest
 import yaml
 from mka_msgs_py.config import resolve_config
 
-from mka_sim.closed_loop import ClosedLoop, ClosedLoopConfig, load_closed_loop_config, summarise
+from mka_sim.closed_loop import (ClosedLoop, ClosedLoopConfig, load_closed_loop_config, sensor_rng,
+                                  summarise)
 from mka_sim.evaluate import TASKS, main
 from mka_sim.keypoint_source import OracleKeypoints
 from mka_sim.calibrate import main as calibrate_main, reference_pose
@@ -35,6 +36,11 @@ def test_a_trial_reports_a_scored_outcome(loop):
 
 def test_sim_yaml_equals_the_closed_loop_defaults():
     assert load_closed_loop_config() == ClosedLoopConfig()
+
+
+def test_the_closed_loop_frame_has_the_recorders_sensor():
+    from mka_sim.record import load_record_config
+    assert load_closed_loop_config().scene.camera == load_record_config("sim.yaml").scene.camera
 
 
 def test_shipped_contact_calibration_is_what_the_sim_measures(tmp_path):
@@ -156,12 +162,45 @@ def test_the_frame_is_taken_with_the_arm_parked_out_of_the_cameras_view():
         renderer = RgbdRenderer(physics.scene)
         with loop.arm_parked(physics):
             np.testing.assert_allclose(physics.arm_positions(), config.observe_arm)
-            parked = renderer.render(physics.data)[1]
+            parked = renderer.render(physics.data, sensor_rng(0, 0))[1]
         np.testing.assert_allclose(physics.arm_positions(), config.initial_arm)
-        in_view = renderer.render(physics.data)[1]
+        in_view = renderer.render(physics.data, sensor_rng(0, 0))[1]
     finally:
         if renderer is not None:
             renderer.close()
         loop.close()
     np.testing.assert_array_equal(frames[0], parked)
     assert np.count_nonzero(in_view != parked) > 1000, "the arm at initial_arm is not in view"
+
+
+def test_the_trials_frame_carries_the_sensors_noise_and_holes_repeatably():
+    frames = []
+
+    class FrameRecorder:
+        needs_images = True
+
+        def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
+            frames.append(depth_mm.copy())
+            raise ValueError("frame recorded")
+
+    loop = ClosedLoop(FrameRecorder(), load_closed_loop_config())
+    renderer = None
+    try:
+        for trial in (0, 0, 1):
+            loop.run_trial("Press Drill", trial, 0)
+        tool, _, pose = loop.placement("Press Drill", 0, 0)
+        physics = loop.place(tool.name, pose).physics
+        renderer = RgbdRenderer(physics.scene)
+        with loop.arm_parked(physics):
+            exact = np.rint(renderer.true_depth(physics.data) * 1000.0)
+    finally:
+        if renderer is not None:
+            renderer.close()
+        loop.close()
+    np.testing.assert_array_equal(frames[0], frames[1])          # the same trial: the same frame
+    seen = (exact > 0) & (exact < 3000)
+    holes = seen & (frames[0] == 0)
+    assert 0.001 < holes.sum() / seen.sum() < 0.004              # hole_fraction 0.002
+    moved = seen & (frames[0] > 0) & (frames[0] != exact)
+    assert moved.sum() > 0.3 * seen.sum()                        # ~1 mm noise at ~1 m
+    assert np.abs(frames[0][moved].astype(float) - exact[moved]).max() < 10.0

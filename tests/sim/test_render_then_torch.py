@@ -13,9 +13,10 @@ SCRIPT = """
 from mka_sim.camera import RgbdRenderer
 from mka_sim.physics import CellPhysics
 from mka_sim.scene import SceneConfig, build_scene
+import numpy as np
 scene = build_scene(SceneConfig(tools=("drill",)))
 physics = CellPhysics(scene)
-RgbdRenderer(scene).render(physics.data)
+RgbdRenderer(scene).render(physics.data, np.random.default_rng(0))
 import triton
 print("alive")
 """

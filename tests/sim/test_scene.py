@@ -16,7 +16,8 @@ from mka_sim.surface import nearest_surface_point, tool_geoms
 from mka_sim.tools import ToolSpecError, find_task, load_tools, part_geom_name
 
 ALL_TOOLS = ("drill", "flashlight", "spraybottle", "kettle", "bottle", "cup", "hammer", "screwdriver")
-SMALL_CAMERA = CameraConfig(width=160, height=120, focal_px=154.0)
+SMALL_CAMERA = CameraConfig(width=160, height=120, focal_px=154.0, depth_noise_at_1m=0.0,
+                            hole_fraction=0.0)  # exact depth: the geometry tests
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +130,8 @@ def test_depth_range_noise_and_holes():
                           hole_fraction=0.5)
     depth = np.full((50, 50), 0.5)
     depth[0, 0], depth[0, 1] = 0.1, 2.0
-    exact = depth_to_millimetres(depth, CameraConfig(min_depth_m=0.2, max_depth_m=1.0))
+    exact = depth_to_millimetres(depth, CameraConfig(min_depth_m=0.2, max_depth_m=1.0,
+                                                      depth_noise_at_1m=0.0, hole_fraction=0.0))
     assert exact[0, 0] == 0 and exact[0, 1] == 0 and exact[5, 5] == 500
     noisy = depth_to_millimetres(depth, camera, np.random.default_rng(0))
     assert 0.4 < np.mean(noisy == 0) < 0.6

@@ -40,11 +40,19 @@ from .hold_judge import JudgeTarget, hold_sample
 from .keypoint_source import KeypointSource
 from .physics import CellPhysics
 from .placement import PlacementConfig, sample_tool_poses
-from .scene import SceneConfig, build_scene
+from .scene import CameraConfig, SceneConfig, build_scene
 from .tools import TaskSpec, ToolSpec, find_task, load_tools, part_geom_name
 
 
 EVAL_NODE = "mka_sim_eval"  # section of config/sim.yaml
+SENSOR_STREAM = 1  # a trial's frame noise draws from [seed, trial, SENSOR_STREAM]
+
+
+def sensor_rng(seed: int, trial: int) -> np.random.Generator:
+    """The depth noise and holes of the frame of trial ``trial`` of placement seed ``seed``:
+    a stream of its own, apart from the placement's ``[seed, trial]``, so a placement is
+    the same whether or not its frame is rendered."""
+    return np.random.default_rng([seed, trial, SENSOR_STREAM])
 
 
 @dataclass(frozen=True)
@@ -65,7 +73,9 @@ class ClosedLoopConfig:
     settle_s: simulated time the placed tool settles before the frame is rendered;
     sample_period_s: time between hold samples; min_contact_force_n: normal force (N) on
     the functional part's geom above which the functional finger counts as acting on it;
-    tpc_radius_m: radius of each role's contact region around its GT contact point (TPC).
+    tpc_radius_m: radius of each role's contact region around its GT contact point (TPC);
+    scene.camera: the rendered frame's sensor (the ``camera`` group of the section: size,
+    focal length, depth range, depth noise and holes, drawn from :func:`sensor_rng`).
     Each reading of the sequence's clock advances physics by one control period of the
     driver's ``planner.control_rate_hz`` (config/driver.yaml).
     """
@@ -88,7 +98,8 @@ def load_closed_loop_config(name_or_path: str = "sim.yaml") -> ClosedLoopConfig:
     """:class:`ClosedLoopConfig` from the ``mka_sim_eval`` section of a sim YAML file."""
     p = node_parameters(name_or_path, EVAL_NODE)
     return config_from_parameters(
-        ClosedLoopConfig, p, placement=config_from_parameters(PlacementConfig, p, "placement"),
+        ClosedLoopConfig, p, scene=SceneConfig(camera=config_from_parameters(CameraConfig, p, "camera")),
+        placement=config_from_parameters(PlacementConfig, p, "placement"),
         files=config_from_parameters(CellFiles, p, "files"),
         hand_port=config_from_parameters(HandPortConfig, p, "hand_port"),
         fgs=config_from_parameters(FgsConfig, p, "fgs"))
@@ -237,7 +248,7 @@ class ClosedLoop:
         intrinsics = renderer.intrinsics if renderer else None
         if self.source.needs_images:
             with self.arm_parked(physics):
-                rgb, depth = renderer.render(physics.data)
+                rgb, depth = renderer.render(physics.data, sensor_rng(seed, trial))
         try:
             points = self.source.keypoints(spec.name, rgb, depth, intrinsics, truth)
         except (ValueError, RuntimeError) as error:

@@ -40,6 +40,8 @@ class CameraConfig:
     centre, ``(w-1)/2, (h-1)/2``); min_depth_m/max_depth_m: valid depth range, metres
     (outside -> 0 = invalid); depth_noise_at_1m: depth noise std at 1 m, metres, growing
     with z² (0 = exact); hole_fraction: share of depth pixels dropped to 0 at random.
+    Defaults: the sensor of config/sim.yaml (its recorder and its closed loop); a frame
+    with noise or holes is rendered with a random generator (:class:`~.camera.RgbdRenderer`).
     """
 
     width: int = 640
@@ -47,8 +49,8 @@ class CameraConfig:
     focal_px: float = 615.0
     min_depth_m: float = 0.15
     max_depth_m: float = 3.0
-    depth_noise_at_1m: float = 0.0
-    hole_fraction: float = 0.0
+    depth_noise_at_1m: float = 0.001
+    hole_fraction: float = 0.002
 
     @property
     def fovy_deg(self) -> float:
