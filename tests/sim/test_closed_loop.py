@@ -8,8 +8,7 @@ import pytest
 import yaml
 from mka_msgs_py.config import resolve_config
 
-from mka_sim.closed_loop import (ClosedLoop, ClosedLoopConfig, load_closed_loop_config, sensor_rng,
-                                  summarise)
+from mka_sim.closed_loop import ClosedLoop, ClosedLoopConfig, load_closed_loop_config, sensor_rng
 from mka_sim.evaluate import TASKS, main
 from mka_sim.keypoint_source import OracleKeypoints
 from mka_sim.calibrate import main as calibrate_main, reference_pose

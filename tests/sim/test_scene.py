@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from mka_msgs_py.calibration import load_calibration
 from mka_msgs_py.poses import invert, transform_points
 
 from mka_ur5_inspire.arm.robot_model import Ur5Model

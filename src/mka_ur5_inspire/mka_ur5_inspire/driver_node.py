@@ -25,7 +25,6 @@ import threading
 import traceback
 from dataclasses import dataclass
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
