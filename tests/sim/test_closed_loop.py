@@ -97,7 +97,10 @@ def test_cli_pixel_source_runs_a_trial_and_records_its_noise(tmp_path, capsys):
                  "--pixel-noise-px", "2", "--noise-seed", "5", "--output", str(output)]) == 0
     document = json.loads(output.read_text())
     assert (document["source"], document["pixel_noise_px"], document["noise_seed"]) == ("pixels", 2.0, 5)
-    assert len(document["results"]) == 1 and "| hold_kettle | 1 |" in capsys.readouterr().out
+    assert document["camera"]["depth_noise_at_1m"] == 0.001 and document["camera"]["hole_fraction"] == 0.002
+    out = capsys.readouterr().out
+    assert len(document["results"]) == 1 and "| hold_kettle | 1 |" in out
+    assert "sensor: 640x480 px, depth noise 1 mm at 1 m (x z²), holes 0.2%" in out
 
 
 def test_cli_calibration_places_the_camera_for_scene_and_source(tmp_path, capsys):

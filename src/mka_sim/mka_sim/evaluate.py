@@ -17,7 +17,7 @@ import argparse
 import json
 import sys
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -123,6 +123,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         config = replace(config, fgs=replace(config.fgs, hold_s=args.hold_s))
     for role, path in files.items():
         print(f"config {role}: {path}")
+    camera = config.scene.camera
+    print(f"sensor: {camera.width}x{camera.height} px, depth noise {camera.depth_noise_at_1m * 1e3:g} mm "
+          f"at 1 m (x z²), holes {camera.hole_fraction:.1%} (mka_sim_eval camera)")
     results = []
     started = time.monotonic()
     try:
@@ -147,7 +150,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "trials": args.trials, "hold_s": config.fgs.hold_s,
                 "min_contact_force_n": config.min_contact_force_n,
                 "tpc_radius_m": config.tpc_radius_m, "wall_s": round(wall_s, 1),
-                "files": files, "summary": summary, "results": [r.to_dict() for r in results]}
+                "files": files, "camera": asdict(camera), "summary": summary,
+                "results": [r.to_dict() for r in results]}
     if args.output:
         output = Path(args.output)
         output.write_text(json.dumps(document, indent=1))
