@@ -34,7 +34,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
 from mka_msgs_py.recording import (DueMessage, FrameIndex, FrameSelectionError, Recording,
-                                   RecordingError, ReplayConfig, Replayer)
+                                   RecordingError, ReplayConfig, Replayer, check_frame_topic)
 
 WHOLE_RECORDING = -1
 """``frame_index`` value that replays the whole recording."""
@@ -82,8 +82,8 @@ class FakeCameraNode(Node):
         if not self.params.bag_path:
             raise RecordingError("parameter bag_path is empty: name the rosbag2 folder to replay")
         self.recording = Recording(self.params.bag_path, required_topics=self.topics)
-        self.frames = FrameIndex(self.recording, self.topics, self.params.frame_topic,
-                                 self.params.frame_tolerance_s)
+        check_frame_topic(self.topics, self.params.frame_topic)
+        self._frames: FrameIndex | None = None   # built when a frame is first served
         self._classes = {topic: message_class(self.recording.topics[topic])
                          for topic in self.topics}
         self._outputs = {topic: self.create_publisher(cls, topic, camera_qos())
@@ -94,6 +94,20 @@ class FakeCameraNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.create_timer(self.params.diagnostics_period_s, self._report)
 
+    @property
+    def frames(self) -> FrameIndex:
+        """The recording's frame index, built on first use: it decodes every replayed
+        message's header, which a whole-recording replay of a long bag need not wait for."""
+        if self._frames is None:
+            self._frames = FrameIndex(self.recording, self.topics, self.params.frame_topic,
+                                      self.params.frame_tolerance_s)
+        return self._frames
+
+    @property
+    def frame_count(self) -> int:
+        """Frames in the recording: its messages on the frame topic (from the metadata)."""
+        return self.recording.message_count(self.params.frame_topic)
+
     def _replayer_for(self, frame_index: int) -> tuple[Replayer, str]:
         """A replayer of the whole recording or of one frame, and what it serves in words."""
         config = self.replay_config
@@ -103,7 +117,7 @@ class FakeCameraNode(Node):
                             config), f"replaying {self.recording.path.name}"
         if isinstance(frame_index, int) and frame_index < WHOLE_RECORDING:
             raise FrameSelectionError(f"frame_index must be {WHOLE_RECORDING} (the whole "
-                                      f"recording) or a frame 0..{self.frames.count - 1}, got "
+                                      f"recording) or a frame 0..{self.frame_count - 1}, got "
                                       f"{frame_index}")
         frame = self.frames.frame(frame_index)
         return Replayer(lambda: frame.messages, frame.earliest_ns,
@@ -160,7 +174,7 @@ class FakeCameraNode(Node):
         publisher.publish(msg)
 
     def _state(self) -> dict[str, Any]:
-        return {"frame_index": self.frame_index, "frames": self.frames.count,
+        return {"frame_index": self.frame_index, "frames": self.frame_count,
                 "serving_since_ns": self._start_ros_ns, "published": self.replayer.published,
                 "loop": self.replayer.loop_index, "skipped": self._errors,
                 "rate": self.replay_config.rate}

@@ -21,7 +21,7 @@ Modules:
   rosbags.
 """
 from .errors import MissingTopicsError, RecordingError, RecordingNotFoundError
-from .frame_index import FrameIndex, FrameSelectionError, RecordedFrame
+from .frame_index import FrameIndex, FrameSelectionError, RecordedFrame, check_frame_topic
 from .frames import RgbdFrame, read_rgbd_frames
 from .messages import TYPESTORE, camera_info_message, image_message, joint_state_message
 from .reader import RecordedMessage, Recording, bag_folder
@@ -30,7 +30,7 @@ from .writer import RecordingWriter
 
 __all__ = [
     "MissingTopicsError", "RecordingError", "RecordingNotFoundError", "FrameIndex",
-    "FrameSelectionError", "RecordedFrame", "RgbdFrame",
+    "FrameSelectionError", "RecordedFrame", "RgbdFrame", "check_frame_topic",
     "read_rgbd_frames", "TYPESTORE", "camera_info_message", "image_message",
     "joint_state_message", "RecordedMessage", "Recording", "bag_folder", "DueMessage",
     "ReplayConfig", "Replayer", "RecordingWriter",

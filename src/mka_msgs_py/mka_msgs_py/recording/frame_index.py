@@ -54,6 +54,13 @@ def _stamp_ns(message: Any, log_time_ns: int) -> int:
         raise RecordingError(f"a recorded message has an invalid header stamp: {error}") from error
 
 
+def check_frame_topic(topics: Sequence[str], frame_topic: str) -> None:
+    """:class:`FrameSelectionError` unless ``frame_topic`` is one of the replayed ``topics``."""
+    if frame_topic not in topics:
+        raise FrameSelectionError(f"frame topic {frame_topic} is not one of the replayed "
+                                  f"topics {list(topics)}")
+
+
 class FrameIndex:
     """The frames of ``recording`` on ``topics``, each the messages of one colour frame.
 
@@ -65,9 +72,7 @@ class FrameIndex:
 
     def __init__(self, recording: Recording, topics: Sequence[str], frame_topic: str,
                  tolerance_s: float = 0.02) -> None:
-        if frame_topic not in topics:
-            raise FrameSelectionError(f"frame topic {frame_topic} is not one of the replayed "
-                                      f"topics {list(topics)}")
+        check_frame_topic(topics, frame_topic)
         if not tolerance_s >= 0.0:
             raise FrameSelectionError(f"frame tolerance must be >= 0 s, got {tolerance_s}")
         self._recording = recording
