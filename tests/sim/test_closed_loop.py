@@ -142,20 +142,25 @@ def test_kgt_on_the_ground_truth_reproduces_the_calibration_grasp(loop, task):
     assert np.degrees(np.arccos(np.clip(cos_angle, -1.0, 1.0))) < 8.0
 
 
+class FrameRecorder:
+    """A keypoint source that keeps each trial's depth frame and then refuses it."""
+
+    needs_images = True
+
+    def __init__(self) -> None:
+        self.frames: list[np.ndarray] = []
+
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
+        self.frames.append(depth_mm.copy())
+        raise ValueError("frame recorded")
+
+
 def test_the_frame_is_taken_with_the_arm_parked_out_of_the_cameras_view():
     """The arm at ``initial_arm`` stands in the oblique camera's view (its depth joined the
     tool's object mask in some placements); the trial's frame is taken with it parked."""
-    frames = []
-
-    class FrameRecorder:
-        needs_images = True
-
-        def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
-            frames.append(depth_mm.copy())
-            raise ValueError("frame recorded")
-
     config = load_closed_loop_config()
-    loop = ClosedLoop(FrameRecorder(), config)
+    recorder = FrameRecorder()
+    loop = ClosedLoop(recorder, config)
     renderer = None
     try:
         assert loop.run_trial("Press Drill", 0, 0).reason == "perception: frame recorded"
@@ -171,25 +176,17 @@ def test_the_frame_is_taken_with_the_arm_parked_out_of_the_cameras_view():
         if renderer is not None:
             renderer.close()
         loop.close()
-    np.testing.assert_array_equal(frames[0], parked)
+    np.testing.assert_array_equal(recorder.frames[0], parked)
     assert np.count_nonzero(in_view != parked) > 1000, "the arm at initial_arm is not in view"
 
 
 def test_the_trials_frame_carries_the_sensors_noise_and_holes_repeatably():
-    frames = []
-
-    class FrameRecorder:
-        needs_images = True
-
-        def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
-            frames.append(depth_mm.copy())
-            raise ValueError("frame recorded")
-
-    loop = ClosedLoop(FrameRecorder(), load_closed_loop_config())
+    recorder = FrameRecorder()
+    loop = ClosedLoop(recorder, load_closed_loop_config())
     renderer = None
     try:
-        for trial in (0, 0, 1):
-            loop.run_trial("Press Drill", trial, 0)
+        for _ in range(2):
+            loop.run_trial("Press Drill", 0, 0)
         tool, _, pose = loop.placement("Press Drill", 0, 0)
         physics = loop.place(tool.name, pose).physics
         renderer = RgbdRenderer(physics.scene)
@@ -199,6 +196,7 @@ def test_the_trials_frame_carries_the_sensors_noise_and_holes_repeatably():
         if renderer is not None:
             renderer.close()
         loop.close()
+    frames = recorder.frames
     np.testing.assert_array_equal(frames[0], frames[1])          # the same trial: the same frame
     seen = (exact > 0) & (exact < 3000)
     holes = seen & (frames[0] == 0)
