@@ -8,7 +8,8 @@ import pytest
 import yaml
 from mka_msgs_py.config import resolve_config
 
-from mka_sim.closed_loop import ClosedLoop, ClosedLoopConfig, load_closed_loop_config, sensor_rng
+from mka_sim.closed_loop import (ClosedLoop, ClosedLoopConfig, TrialResult, load_closed_loop_config,
+                                  pooled, sensor_rng, summarise)
 from mka_sim.evaluate import TASKS, main
 from mka_sim.keypoint_source import OracleKeypoints
 from mka_sim.calibrate import main as calibrate_main, reference_pose
@@ -100,6 +101,8 @@ def test_cli_pixel_source_runs_a_trial_and_records_its_noise(tmp_path, capsys):
     assert document["camera"]["depth_noise_at_1m"] == 0.001 and document["camera"]["hole_fraction"] == 0.002
     out = capsys.readouterr().out
     assert len(document["results"]) == 1 and "| hold_kettle | 1 |" in out
+    assert document["pooled"]["all tasks run"]["trials"] == 1 and "paper tasks" not in document["pooled"]
+    assert "all tasks run: FGS" in out and "over 1 trials (bootstrap 95 % intervals over trials)" in out
     assert "sensor: 640x480 px, depth noise 1 mm at 1 m (x z²), holes 0.2%" in out
 
 
@@ -204,3 +207,22 @@ def test_the_trials_frame_carries_the_sensors_noise_and_holes_repeatably():
     moved = seen & (frames[0] > 0) & (frames[0] != exact)
     assert moved.sum() > 0.3 * seen.sum()                        # ~1 mm noise at ~1 m
     assert np.abs(frames[0][moved].astype(float) - exact[moved]).max() < 10.0
+
+
+def _trial(task: str, fgs: bool, tpc: float) -> TrialResult:
+    return TrialResult(task, 0, 0, fgs, tpc, "" if fgs else "dropped", "", 0.0, 0.0, 0.0, 0.0, [])
+
+
+def test_pooled_figures_carry_bootstrap_intervals_over_trials():
+    results = ([_trial("press_drill", True, 1.0)] * 6 + [_trial("press_drill", False, 1 / 3)] * 4
+               + [_trial("hold_cup", True, 1.0)] * 10)
+    drill = pooled(results, {"press_drill"})
+    assert drill["trials"] == 10 and drill["fgs_percent"] == pytest.approx(60.0)
+    low, high = drill["fgs_interval"]
+    assert 20.0 < low < 60.0 < high < 95.0
+    assert pooled(results, {"hold_cup"})["fgs_interval"] == [100.0, 100.0]
+    everything = pooled(results)
+    assert everything["trials"] == 20 and everything["fgs_percent"] == pytest.approx(80.0)
+    assert everything["tpc_percent"] == pytest.approx(100.0 * (16 + 4 / 3) / 20)
+    assert pooled(results, {"click_flashlight"}) is None
+    assert summarise(results)["press_drill"]["fgs_interval"] == [low, high]

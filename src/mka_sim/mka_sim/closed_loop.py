@@ -17,7 +17,7 @@ from __future__ import annotations
 import re
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable, Iterator, Mapping
+from typing import Callable, Collection, Iterator, Mapping, Sequence
 
 import mujoco
 import numpy as np
@@ -291,8 +291,24 @@ class ClosedLoop:
         return samples
 
 
+def pooled(results: Sequence[TrialResult], tasks: Collection[str] | None = None) -> dict | None:
+    """FGS and TPC (%) over the trials of ``tasks`` (normalised names; None = all), each
+    with its percentile-bootstrap 95 % interval over trials (10,000 resamples, seed 0);
+    None when no trial is of those tasks."""
+    from mka_perception.evaluation.intervals import bootstrap_mean
+
+    chosen = [r for r in results if tasks is None or r.task in tasks]
+    if not chosen:
+        return None
+    fgs = bootstrap_mean([100.0 * r.fgs for r in chosen])
+    tpc = bootstrap_mean([100.0 * r.tpc for r in chosen])
+    return {"trials": len(chosen), "fgs_percent": fgs.mean, "fgs_interval": [fgs.low, fgs.high],
+            "tpc_percent": tpc.mean, "tpc_interval": [tpc.low, tpc.high]}
+
+
 def summarise(results: list[TrialResult]) -> Mapping[str, dict]:
-    """Per task: trials, FGS (%), mean TPC (%), failure reasons (numbers as ``#``) with counts."""
+    """Per task: trials, FGS (%) with its bootstrap 95 % interval over trials (see
+    :func:`pooled`), mean TPC (%), failure reasons (numbers as ``#``) with counts."""
     out: dict[str, dict] = {}
     for result in results:
         entry = out.setdefault(result.task, {"trials": 0, "successes": 0, "tpc_sum": 0.0,
@@ -304,5 +320,6 @@ def summarise(results: list[TrialResult]) -> Mapping[str, dict]:
             key = re.sub(r"-?\d+(\.\d+)?", "#", result.reason)[:100]
             entry["failures"][key] = entry["failures"].get(key, 0) + 1
     return {task: {"trials": e["trials"], "fgs_percent": 100.0 * e["successes"] / e["trials"],
+                   "fgs_interval": pooled(results, {task})["fgs_interval"],
                    "tpc_percent": 100.0 * e["tpc_sum"] / e["trials"], "failures": e["failures"]}
             for task, e in out.items()}

@@ -6,9 +6,11 @@
     mka-sim-eval --tasks "Press Drill" --source pixels --pixel-noise-px 8
 
 Plans through the shipped grasp.yaml and driver.yaml (+ the sim's contact calibration
-overlay), all named in ``config/sim.yaml``; prints the files it used and a table per
-task, and writes one JSON document (files, settings, per-trial results, per-task summary)
-and, beside it, a PNG figure (per-task FGS and TPC bars with failure reasons). Exit
+overlay), all named in ``config/sim.yaml``; prints the files it used, a table per task
+(FGS with its bootstrap 95 % interval over trials) and the FGS / TPC pooled over all tasks
+run and over the paper's three tasks, with intervals; writes one JSON document (files,
+settings, per-trial results, per-task summary, ``pooled``) and, beside it, a PNG figure
+(per-task FGS and TPC bars with failure reasons). Exit
 status 0 when every trial ran (successful or not), 1 on bad input.
 """
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Sequence
 
 from mka_msgs_py.config import resolve_config
 
-from .closed_loop import ClosedLoop, load_closed_loop_config, summarise
+from .closed_loop import ClosedLoop, load_closed_loop_config, pooled, summarise
 from .figure import write_summary_png
 from .keypoint_source import (CandidateOracleKeypoints, CheckpointKeypoints, KeypointSource,
                               OracleKeypoints, PixelOracleKeypoints)
@@ -31,16 +33,27 @@ from .tools import ToolSpecError
 
 TASKS = ("Press Drill", "Hold Drill", "Click Flashlight", "Hold Flashlight", "Press Spraybottle",
          "Hold Kettle", "Hold Bottle", "Hold Cup", "Hold Hammer", "Hold Screwdriver")
+PAPER_TASKS = ("press_drill", "click_flashlight", "press_spraybottle")
+"""The paper's real-robot tasks, whose mean FGS is the closed-loop goal (normalised names)."""
 
 
 def format_table(summary: dict) -> str:
     """The per-task summary as a Markdown table."""
-    lines = ["| task | trials | FGS % | TPC % | failures |", "|---|---|---|---|---|"]
+    lines = ["| task | trials | FGS % [95 % interval] | TPC % | failures |", "|---|---|---|---|---|"]
     for task, entry in summary.items():
         failures = "; ".join(f"{count}x {reason}" for reason, count in entry["failures"].items())
-        lines.append(f"| {task} | {entry['trials']} | {entry['fgs_percent']:.0f} | "
-                     f"{entry['tpc_percent']:.1f} | {failures or '-'} |")
+        low, high = entry["fgs_interval"]
+        lines.append(f"| {task} | {entry['trials']} | {entry['fgs_percent']:.0f} "
+                     f"[{low:.0f}, {high:.0f}] | {entry['tpc_percent']:.1f} | {failures or '-'} |")
     return "\n".join(lines)
+
+
+def format_pooled(name: str, entry: dict) -> str:
+    """One line: FGS and TPC of ``entry`` (:func:`~.closed_loop.pooled`) with their intervals."""
+    return (f"{name}: FGS {entry['fgs_percent']:.1f} % [{entry['fgs_interval'][0]:.1f}, "
+            f"{entry['fgs_interval'][1]:.1f}], TPC {entry['tpc_percent']:.1f} % "
+            f"[{entry['tpc_interval'][0]:.1f}, {entry['tpc_interval'][1]:.1f}] over "
+            f"{entry['trials']} trials (bootstrap 95 % intervals over trials)")
 
 
 PERCEPTION_SOURCES = {"checkpoint": CheckpointKeypoints, "candidates": CandidateOracleKeypoints}
@@ -144,13 +157,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         loop.close()
     wall_s = time.monotonic() - started
     summary = summarise(results)
+    overall = {name: entry for name, entry in (("all tasks run", pooled(results)),
+                                               ("paper tasks", pooled(results, PAPER_TASKS)))
+               if entry is not None}
     document = {"source": args.source, "checkpoint": args.checkpoint,
                 "pixel_noise_px": args.pixel_noise_px, "noise_seed": args.noise_seed,
                 "seed": args.seed,
                 "trials": args.trials, "hold_s": config.fgs.hold_s,
                 "min_contact_force_n": config.min_contact_force_n,
                 "tpc_radius_m": config.tpc_radius_m, "wall_s": round(wall_s, 1),
-                "files": files, "camera": asdict(camera), "summary": summary,
+                "files": files, "camera": asdict(camera), "summary": summary, "pooled": overall,
                 "results": [r.to_dict() for r in results]}
     if args.output:
         output = Path(args.output)
@@ -160,6 +176,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                    f"{args.trials} trials/task, {wall_s:.0f} s wall",
                           output.with_suffix(".png"))
     print(format_table(summary))
+    for name, entry in overall.items():
+        print(format_pooled(name, entry))
     print(f"{len(results)} trials in {wall_s:.1f} s wall")
     return 0
 

@@ -1,7 +1,8 @@
 """The evaluation figure: per-task FGS and TPC bars with the failure reasons, as a PNG.
 
 Drawn with OpenCV (no plotting library in the cell's dependencies). One row per task:
-an FGS bar and a TPC bar (0..100 %) and the most frequent failure reasons.
+an FGS bar (with its bootstrap 95 % interval as a black line) and a TPC bar (0..100 %) and
+the most frequent failure reasons.
 """
 from __future__ import annotations
 
@@ -34,6 +35,9 @@ def draw_summary(summary: Mapping[str, dict], title: str) -> np.ndarray:
                           colour, -1)
             cv2.putText(image, f"{name} {value:.0f}%", (LABEL_PX + BAR_PX + 8, y + 14), font, 0.45,
                         TEXT_COLOUR, 1, cv2.LINE_AA)
+            if name == "FGS" and "fgs_interval" in entry:
+                low, high = (LABEL_PX + int(BAR_PX * bound / 100.0) for bound in entry["fgs_interval"])
+                cv2.line(image, (low, y + 9), (high, y + 9), TEXT_COLOUR, 2)
         reasons = sorted(entry["failures"].items(), key=lambda item: -item[1])[:2]
         for index, (reason, count) in enumerate(reasons):
             cv2.putText(image, f"{count}x {reason}"[:70],
