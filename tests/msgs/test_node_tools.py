@@ -207,21 +207,20 @@ def test_stamp_to_ns_is_exact_where_seconds_as_a_float_are_not():
         stamp_to_ns(Time(sec=1, nanosec=1_000_000_000))
 
 
+def _run_script(script: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60, env=dict(os.environ))
+
+
 def test_sigusr1_prints_every_threads_stack_and_the_process_goes_on():
     script = ("import os, signal\n"
               "from mka_msgs_py.node_tools import install_signal_halt\n"
               "install_signal_halt(lambda: None)\n"
               "os.kill(os.getpid(), signal.SIGUSR1)\n"
               "print('still running')\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=60, env=dict(os.environ))
+    done = _run_script(script)
     assert done.returncode == 0 and "still running" in done.stdout
     assert "Current thread" in done.stderr and "File" in done.stderr
-
-
-def _run_script(script: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=60, env=dict(os.environ))
 
 
 def test_a_teardown_that_blocks_after_sigterm_ends_at_the_deadline_with_every_stack():

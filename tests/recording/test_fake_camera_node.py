@@ -117,36 +117,24 @@ def test_bad_recording_topics_or_frame_exit_with_a_clear_error(tiny_mcap, args, 
 def test_a_whole_recording_replay_does_not_wait_for_the_frame_index(tiny_mcap):
     """The frame index decodes every message's header; replaying the whole recording
     (frame_index -1) does not build it, yet reports the frame count (from the metadata);
-    serving a frame builds it once."""
-    import rclpy
+    serving a frame builds it once. (The node is built, not spun: the test calls it.)"""
     from mka_perception.fake_camera_node import FakeCameraNode
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = None
-    try:
-        node = FakeCameraNode(context=context, parameter_overrides=[
+    with ros_harness() as ros:
+        node = FakeCameraNode(context=ros.context, parameter_overrides=[
             Parameter("bag_path", value=str(tiny_mcap))])
+        ros.add_cleanup(node.destroy_node)
         assert node._frames is None and node._state()["frames"] == FRAMES
         node._serve(1)
         index = node._frames
         assert index is not None and index.count == FRAMES
         node._serve(2)
         assert node._frames is index
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def test_a_frame_topic_that_is_not_replayed_is_refused_at_start_up(tiny_mcap):
-    import rclpy
     from mka_msgs_py.recording import FrameSelectionError
     from mka_perception.fake_camera_node import FakeCameraNode
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    with ros_harness() as ros:
         with pytest.raises(FrameSelectionError, match="frame topic /nope is not one of"):
-            FakeCameraNode(context=context, parameter_overrides=[
+            FakeCameraNode(context=ros.context, parameter_overrides=[
                 Parameter("bag_path", value=str(tiny_mcap)), Parameter("frame_topic", value="/nope")])
-    finally:
-        rclpy.try_shutdown(context=context)
