@@ -7,8 +7,10 @@ from hypothesis import given, settings, strategies as st
 from scipy.spatial.transform import Rotation
 
 from mka_msgs_py.contract import KEYPOINT_ROLES
-from mka_msgs_py.poses import (invert, keypoints_to_pose_array, make_pose_stamped,
-                               matrix_from_xyz_quat, pose_array_to_keypoints, pose_to_matrix,
+from mka_msgs_py.poses import (invert, keypoints_to_pose_array,
+                               keypoints_with_far_side_to_pose_array, make_pose_stamped,
+                               matrix_from_xyz_quat, pose_array_to_keypoints,
+                               pose_array_to_keypoints_with_far_side, pose_to_matrix,
                                transform_points, xyz_quat_from_matrix)
 
 
@@ -60,3 +62,28 @@ def test_keypoints_wrong_count_and_nan_rejected():
     msg.poses[1].position.x = float("nan")
     with pytest.raises(ValueError, match=KEYPOINT_ROLES[1]):
         pose_array_to_keypoints(msg)
+
+
+def test_keypoints_with_far_side_round_trip_and_a_missing_far_side_repeats_its_keypoint():
+    near = np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6], [0.7, 0.8, 0.9]])
+    far = near + [0.0, 0.0, 0.03]
+    far[1] = np.nan                                   # no far side estimated for L
+    msg = keypoints_with_far_side_to_pose_array(near, far, "base_link")
+    assert msg.header.frame_id == "base_link" and len(msg.poses) == 6
+    back_near, back_far = pose_array_to_keypoints_with_far_side(msg)
+    np.testing.assert_array_equal(back_near, near)
+    np.testing.assert_array_equal(back_far, np.where(np.isnan(far), near, far))
+    np.testing.assert_array_equal(pose_array_to_keypoints(keypoints_to_pose_array(near, "b")),
+                                  back_near)
+
+
+def test_keypoints_with_far_side_wrong_count_shape_and_nan_rejected():
+    near = np.zeros((3, 3))
+    with pytest.raises(ValueError, match="far-side points must have shape"):
+        keypoints_with_far_side_to_pose_array(near, np.zeros((2, 3)), "base_link")
+    with pytest.raises(ValueError, match="exactly 6 poses"):
+        pose_array_to_keypoints_with_far_side(keypoints_to_pose_array(near, "base_link"))
+    msg = keypoints_with_far_side_to_pose_array(near, near, "base_link")
+    msg.poses[4].position.z = float("inf")
+    with pytest.raises(ValueError, match=KEYPOINT_ROLES[1]):
+        pose_array_to_keypoints_with_far_side(msg)

@@ -12,6 +12,8 @@ DEPTH_TOPIC: Final = "/camera/camera/aligned_depth_to_color/image_raw"
 CAMERA_INFO_TOPIC: Final = "/camera/camera/color/camera_info"
 TASK_TOPIC: Final = "/mka/task"
 KEYPOINTS_TOPIC: Final = "/mka/keypoints"
+# The keypoints (3 poses) followed by their far-side points (3 poses), one message.
+KEYPOINTS_WITH_FAR_SIDE_TOPIC: Final = "/mka/keypoints/with_far_side"
 KEYPOINTS_DEBUG_TOPIC: Final = "/mka/keypoints/debug"
 MARKERS_TOPIC: Final = "/mka/markers"
 WRIST_POSE_TOPIC: Final = "/mka/grasp/wrist_pose"

@@ -95,11 +95,9 @@ def check_keypoints(points: np.ndarray) -> np.ndarray:
     return points
 
 
-def keypoints_to_pose_array(points: np.ndarray, frame_id: str, stamp: Any = None) -> Any:
-    """Role-ordered ``(3, 3)`` points (m, in ``frame_id``) -> ``PoseArray`` with identity orientations."""
+def _points_to_pose_array(points: np.ndarray, frame_id: str, stamp: Any) -> Any:
     from geometry_msgs.msg import Pose, PoseArray
 
-    points = check_keypoints(points)
     msg = PoseArray()
     msg.header.frame_id = frame_id
     if stamp is not None:
@@ -112,10 +110,42 @@ def keypoints_to_pose_array(points: np.ndarray, frame_id: str, stamp: Any = None
     return msg
 
 
+def _pose_array_points(msg: Any, count: int, layout: str) -> np.ndarray:
+    if len(msg.poses) != count:
+        raise ValueError(f"{layout} PoseArray must hold exactly {count} poses, got "
+                         f"{len(msg.poses)}")
+    return np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses],
+                    dtype=float).reshape(count, 3)
+
+
+def keypoints_to_pose_array(points: np.ndarray, frame_id: str, stamp: Any = None) -> Any:
+    """Role-ordered ``(3, 3)`` points (m, in ``frame_id``) -> ``PoseArray`` with identity orientations."""
+    return _points_to_pose_array(check_keypoints(points), frame_id, stamp)
+
+
 def pose_array_to_keypoints(msg: Any) -> np.ndarray:
     """``PoseArray`` -> role-ordered ``(3, 3)`` points; raises on a wrong count or NaN."""
-    if len(msg.poses) != len(KEYPOINT_ROLES):
-        raise ValueError(f"keypoint PoseArray must hold exactly {len(KEYPOINT_ROLES)} poses "
-                         f"{KEYPOINT_ROLES}, got {len(msg.poses)}")
-    points = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses])
-    return check_keypoints(points)
+    return check_keypoints(_pose_array_points(msg, len(KEYPOINT_ROLES),
+                                              f"keypoint {KEYPOINT_ROLES}"))
+
+
+def keypoints_with_far_side_to_pose_array(near: np.ndarray, far: np.ndarray, frame_id: str,
+                                          stamp: Any = None) -> Any:
+    """Role-ordered near-surface keypoints and their far-side points (both ``(3, 3)``, m,
+    in ``frame_id``) -> one ``PoseArray`` of 6 poses: the three keypoints, then the three
+    far-side points; a far-side row that is NaN (none estimated) repeats its keypoint."""
+    near = check_keypoints(near)
+    far = np.asarray(far, dtype=float)
+    if far.shape != near.shape:
+        raise ValueError(f"far-side points must have shape {near.shape}, got {far.shape}")
+    far = np.where(np.isfinite(far).all(axis=1, keepdims=True), far, near)
+    return _points_to_pose_array(np.vstack([near, far]), frame_id, stamp)
+
+
+def pose_array_to_keypoints_with_far_side(msg: Any) -> tuple[np.ndarray, np.ndarray]:
+    """A 6-pose ``PoseArray`` of :func:`keypoints_with_far_side_to_pose_array` -> the
+    ``(3, 3)`` keypoints and the ``(3, 3)`` far-side points; raises on a wrong count or NaN."""
+    points = _pose_array_points(msg, 2 * len(KEYPOINT_ROLES),
+                                f"keypoints-with-far-side {KEYPOINT_ROLES} x (near, far)")
+    count = len(KEYPOINT_ROLES)
+    return check_keypoints(points[:count]), check_keypoints(points[count:])
