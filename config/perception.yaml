@@ -8,6 +8,7 @@ keypoint_node:
     camera_info_topic: /camera/camera/color/camera_info
     task_topic: /mka/task
     keypoints_topic: /mka/keypoints
+    keypoints_with_far_side_topic: /mka/keypoints/with_far_side   # 6 poses: keypoints, then far-side points
     debug_image_topic: /mka/keypoints/debug
     markers_topic: /mka/markers
     # pairing and triggering
@@ -80,3 +81,11 @@ keypoint_node:
       max_depth_m: 5.0
       max_undistortion_error_px: 0.5   # lens model must invert over the image to this, px
       max_distortion_scale: 2.0        # and change no pixel's radius by more than 2x
+    # each keypoint's far-side point: the lifted point moved along its camera ray by the
+    # chord of a cylinder as wide as the object mask across its local long axis
+    # (published on keypoints_with_far_side_topic; grasp_node chooses per role)
+    far_side:
+      enabled: true
+      window_px: 25                 # half-width of the mask window giving the local axis
+      min_window_pixels: 5          # fewer object pixels there: no far-side point
+      max_walk_px: 200              # the walk across the mask stops after this, each way

@@ -43,7 +43,8 @@ def test_the_fixture_answers_valid_input(node):
     _fresh(node)
     feed(node, *scene_frames(node))
     node._on_task(String(data="Press Drill"))
-    assert node.recorded.count() == 3, node.diagnostics.message  # keypoints, overlay, markers
+    # keypoints, keypoints with far side, overlay, markers
+    assert node.recorded.count() == 4, node.diagnostics.message
 
 
 @settings(FUZZ)

@@ -1,5 +1,6 @@
 """keypoint_node through real rclpy/DDS (installed executable, tiny checkpoint):
-a task yields exactly one PoseArray of 3 finite points in the configured frame; missing
+a task yields exactly one PoseArray of 3 finite points in the configured frame (and one of
+the same points followed by their far-side points); missing
 depth and bad tasks give diagnostics only; replayed by fake_camera_node from a recording."""
 from __future__ import annotations
 
@@ -14,11 +15,12 @@ from visualization_msgs.msg import MarkerArray
 from mka_msgs_py.camera_info import camera_info_from_intrinsics
 from mka_msgs_py.contract import (BASE_FRAME, CAMERA_FRAME, CAMERA_INFO_TOPIC, COLOR_TOPIC,
                                   DEPTH_TOPIC, KEYPOINTS_DEBUG_TOPIC, KEYPOINTS_TOPIC,
-                                  MARKERS_TOPIC, TASK_TOPIC)
+                                  KEYPOINTS_WITH_FAR_SIDE_TOPIC, MARKERS_TOPIC, TASK_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN, RepeatFilter, status_level, status_values
 from mka_msgs_py.images import numpy_to_image
 from mka_msgs_py.node_tools import camera_qos
-from mka_msgs_py.poses import pose_array_to_keypoints
+from mka_msgs_py.calibration import load_calibration
+from mka_msgs_py.poses import pose_array_to_keypoints, pose_array_to_keypoints_with_far_side
 from tabletop_scene import TabletopSceneConfig, render_tabletop
 from mka_perception.model.checkpoint import save_checkpoint
 from perception_models import tiny_model
@@ -38,6 +40,9 @@ class Listener:
     def __init__(self, ros):
         self.node = ros.node("keypoint_test_listener")
         self.keypoints, self.diagnostics, self.debug, self.markers = [], [], [], []
+        self.with_far_side = []
+        self.node.create_subscription(PoseArray, KEYPOINTS_WITH_FAR_SIDE_TOPIC,
+                                      self.with_far_side.append, 10)
         self.changes = RepeatFilter()
         self.node.create_subscription(PoseArray, KEYPOINTS_TOPIC, self.keypoints.append, 10)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 50)
@@ -100,14 +105,25 @@ def test_task_to_keypoints_and_failures_as_diagnostics(checkpoint):
             listener.send("Press Drill")
             assert listener.wait_status(OK, "press_drill: keypoints published"), \
                 [s.message for s in listener.diagnostics]
-            assert wait_for(lambda: listener.debug and listener.markers, timeout=10.0)
+            assert wait_for(lambda: listener.debug and listener.markers
+                            and listener.with_far_side, timeout=10.0)
             assert process.poll() is None, "node must keep running"
-        keypoints = list(listener.keypoints)
+        keypoints, with_far_side = list(listener.keypoints), list(listener.with_far_side)
     assert len(keypoints) == 1
     assert keypoints[0].header.frame_id == BASE_FRAME
     points = pose_array_to_keypoints(keypoints[0])
     assert points.shape == (3, 3) and np.isfinite(points).all()
     assert len(listener.markers[0].markers) == 3
+    # the same keypoints, then each one's far-side point: deeper along its camera ray, or
+    # the keypoint itself where none was estimated
+    assert len(with_far_side) == 1 and with_far_side[0].header == keypoints[0].header
+    near, far = pose_array_to_keypoints_with_far_side(with_far_side[0])
+    np.testing.assert_array_equal(near, points)
+    camera = load_calibration().base_from_camera[:3, 3]
+    for seen, behind in zip(near, far):
+        ray = (seen - camera) / np.linalg.norm(seen - camera)
+        assert 0.0 <= (behind - seen) @ ray < 0.5
+        np.testing.assert_allclose(np.cross(behind - seen, ray), 0.0, atol=1e-9)
 
 
 def test_on_a_recording_replayed_by_fake_camera_node(checkpoint, tmp_path):

@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from std_msgs.msg import String
 
-from mka_msgs_py.contract import KEYPOINTS_TOPIC
+from mka_msgs_py.contract import KEYPOINT_ROLES, KEYPOINTS_TOPIC, KEYPOINTS_WITH_FAR_SIDE_TOPIC
+from mka_msgs_py.poses import pose_array_to_keypoints_with_far_side
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from inprocess_nodes import feed, keypoint_node, scene_frames
 
@@ -90,6 +92,30 @@ def test_keypoints_outside_the_working_volume_are_refused():
         node._on_task(String(data="Press Drill"))
         assert _keypoints(node) == []
         assert "outside the working volume" in node.diagnostics.message
+
+
+def test_far_side_points_outside_the_working_volume_refuse_both_messages():
+    with keypoint_node() as node:                     # where this scene's points lie
+        feed(node, *scene_frames(node))
+        node._on_task(String(data="Press Drill"))
+        near, far = pose_array_to_keypoints_with_far_side(
+            node.recorded.messages[KEYPOINTS_WITH_FAR_SIDE_TOPIC][0])
+    # a box face between the keypoints and one far-side point (the far sides lie behind the
+    # keypoints along the camera's rays, so some axis separates one of them)
+    low, high = [-1.0, -1.0, -0.2], [1.0, 1.0, 1.2]
+    role, axis = next((i, a) for i in range(3) for a in range(3)
+                      if abs(far[i, a] - near[i, a]) > 1e-3
+                      and (far[i, a] < near[:, a].min() or far[i, a] > near[:, a].max()))
+    if far[role, axis] < near[:, axis].min():
+        low[axis] = float(far[role, axis] + near[:, axis].min()) / 2.0
+    else:
+        high[axis] = float(far[role, axis] + near[:, axis].max()) / 2.0
+    with keypoint_node(**{"working_volume.min_xyz": low, "working_volume.max_xyz": high}) as node:
+        feed(node, *scene_frames(node))
+        node._on_task(String(data="Press Drill"))
+        assert _keypoints(node) == [] and node.recorded.count() == 0
+        assert f"{KEYPOINT_ROLES[role]} far side at" in node.diagnostics.message
+        assert f"{KEYPOINT_ROLES[role]} at" not in node.diagnostics.message
 
 
 def test_task_before_frames_is_answered_when_the_pair_completes():

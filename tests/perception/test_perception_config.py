@@ -5,6 +5,7 @@ import dataclasses
 
 from mka_msgs_py.camera_info import CameraInfoLimits
 from mka_msgs_py.config import load_yaml
+from mka_perception.geometry.far_side import FarSideConfig
 from mka_perception.geometry.lifting import LiftingConfig
 from mka_perception.geometry.working_volume import WorkingVolume
 from mka_perception.masks.depth_masks import DepthMaskConfig
@@ -30,13 +31,14 @@ def test_yaml_matches_the_declared_parameters_and_defaults():
     expected = (names(node_module.KeypointNodeConfig) | names(PredictorConfig)
                 | names(DepthMaskConfig, "depth_masks.") | names(SamMaskConfig, "sam.")
                 | names(LiftingConfig, "lifting.") | names(CameraInfoLimits, "camera_info.")
-                | names(WorkingVolume, "working_volume."))
+                | names(WorkingVolume, "working_volume.") | names(FarSideConfig, "far_side."))
     assert set(params) == expected
     for prefix, config in (("", PredictorConfig()), ("depth_masks.", DepthMaskConfig()),
                            ("sam.", SamMaskConfig()), ("lifting.", LiftingConfig()),
                            ("", node_module.KeypointNodeConfig()),
                            ("camera_info.", CameraInfoLimits()),
-                           ("working_volume.", WorkingVolume())):
+                           ("working_volume.", WorkingVolume()),
+                           ("far_side.", FarSideConfig())):
         for field in dataclasses.fields(config):
             default = getattr(config, field.name)
             default = list(default) if isinstance(default, tuple) else default

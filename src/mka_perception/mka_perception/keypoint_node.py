@@ -9,8 +9,10 @@ message (or, with ``continuous``, each new pair at most ``max_rate_hz``) runs
 arrives before a complete fresh pair waits for one up to ``task_timeout_s``. CameraInfo is
 checked against ``camera_info.*`` limits and the keypoints against the ``working_volume.*``
 box (robot base frame). Results: ``/mka/keypoints`` (PoseArray, roles in contract order,
-header = colour stamp + output frame), a debug overlay, markers and ``/diagnostics`` with
-per-stage timings; every status also carries ``newest_pair_stamp_ns``, the colour stamp
+header = colour stamp + output frame), with ``far_side.enabled`` the same keypoints followed
+by their far-side points on ``/mka/keypoints/with_far_side`` (6 poses, same header), a debug
+overlay, markers and ``/diagnostics`` with per-stage timings and the roles that have a
+far-side point (``far_side_estimated``); every status also carries ``newest_pair_stamp_ns``, the colour stamp
 (integer ns) of the newest complete pair a task would use now, so a supervisor can tell
 which frames the node holds before it sends a task. Any failure is a diagnostic and no keypoints; the node keeps running.
 """
@@ -21,6 +23,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
+import numpy as np
 from geometry_msgs.msg import PoseArray
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
@@ -30,17 +33,20 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from mka_msgs_py.camera_info import CameraInfoLimits, intrinsics_from_camera_info
 from mka_msgs_py.contract import (CAMERA_INFO_TOPIC, COLOR_TOPIC, DEPTH_TOPIC, KEYPOINTS_DEBUG_TOPIC,
-                                  KEYPOINTS_TOPIC, MARKERS_TOPIC, TASK_TOPIC)
+                                  KEYPOINTS_TOPIC, KEYPOINTS_WITH_FAR_SIDE_TOPIC, MARKERS_TOPIC,
+                                  TASK_TOPIC)
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.images import image_to_numpy, numpy_to_image, to_rgb
 from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, camera_qos, declare_config,
                                     run_node_main)
 from mka_msgs_py.pairing import FramePair, StampPairer
-from mka_msgs_py.poses import keypoints_to_pose_array, transform_points
+from mka_msgs_py.poses import (keypoints_to_pose_array, keypoints_with_far_side_to_pose_array,
+                               transform_points)
 from mka_msgs_py.stamps import stamp_to_ns, stamp_to_sec
 from mka_msgs_py.tasks import Task
 
 from .errors import PerceptionError
+from .geometry.far_side import FarSideConfig
 from .geometry.lifting import LiftingConfig
 from .geometry.working_volume import WorkingVolume
 from .masks.depth_masks import DepthMaskConfig
@@ -71,6 +77,7 @@ class KeypointNodeConfig:
     camera_info_topic: str = CAMERA_INFO_TOPIC
     task_topic: str = TASK_TOPIC
     keypoints_topic: str = KEYPOINTS_TOPIC
+    keypoints_with_far_side_topic: str = KEYPOINTS_WITH_FAR_SIDE_TOPIC
     debug_image_topic: str = KEYPOINTS_DEBUG_TOPIC
     markers_topic: str = MARKERS_TOPIC
     pair_tolerance_s: float = 0.02
@@ -115,7 +122,8 @@ class KeypointNode(Node):
         self.predictor = KeypointPredictor(
             predictor_config, depth_masks=declare_config(self, DepthMaskConfig, "depth_masks."),
             sam=declare_config(self, SamMaskConfig, "sam."),
-            lifting=declare_config(self, LiftingConfig, "lifting."))
+            lifting=declare_config(self, LiftingConfig, "lifting."),
+            far_side=declare_config(self, FarSideConfig, "far_side."))
         p = self.params
         self.pairer = StampPairer(p.pair_tolerance_s, p.buffer_duration_s, p.info_any_stamp,
                                   p.buffer_max_messages)
@@ -125,6 +133,8 @@ class KeypointNode(Node):
         self.create_subscription(CameraInfo, p.camera_info_topic, self._on_info, qos)
         self.create_subscription(String, p.task_topic, self._on_task, 10)
         self.keypoints_pub = self.create_publisher(PoseArray, p.keypoints_topic, 10)
+        self.far_side_pub = (self.create_publisher(PoseArray, p.keypoints_with_far_side_topic, 10)
+                             if self.predictor.far_side_estimator.config.enabled else None)
         self.debug_pub = self.create_publisher(Image, p.debug_image_topic, 2)
         self.markers_pub = self.create_publisher(MarkerArray, p.markers_topic, 2)
         self.task: Task | None = None
@@ -243,9 +253,13 @@ class KeypointNode(Node):
             depth = image_to_numpy(pair.depth.msg)
             intrinsics = intrinsics_from_camera_info(pair.info.msg, self.camera_info_limits)
             prediction = self.predictor.predict(rgb, depth, intrinsics, task).require_valid()
+            estimated = np.isfinite(prediction.far_points_camera).all(axis=1)
             self.working_volume.check(
                 transform_points(self.predictor.calibration.base_from_camera,
-                                 prediction.points_camera), prediction.roles)
+                                 np.vstack([prediction.points_camera,
+                                            prediction.far_points_camera[estimated]])),
+                prediction.roles + tuple(f"{role} far side" for role, ok
+                                         in zip(prediction.roles, estimated) if ok))
             self._publish(prediction, pair, rgb)
         except (PerceptionError, ValueError) as error:
             self.diagnostics.report(ERROR, f"task {task.name!r}: {error}",
@@ -258,6 +272,9 @@ class KeypointNode(Node):
         header = pair.color.msg.header
         self.keypoints_pub.publish(keypoints_to_pose_array(prediction.points, prediction.frame_id,
                                                            header.stamp))
+        if self.far_side_pub is not None:
+            self.far_side_pub.publish(keypoints_with_far_side_to_pose_array(
+                prediction.points, prediction.far_points, prediction.frame_id, header.stamp))
         overlay = numpy_to_image(draw_prediction(rgb, prediction), "rgb8", header)
         self.debug_pub.publish(overlay)
         self.markers_pub.publish(self._markers(prediction, header.stamp))
@@ -265,6 +282,9 @@ class KeypointNode(Node):
         values.update({f"score_{role}": float(s) for role, s in zip(prediction.roles,
                                                                     prediction.scores)})
         values["task"] = prediction.task.name
+        values["far_side_estimated"] = ", ".join(
+            role for role, ok in zip(prediction.roles,
+                                     np.isfinite(prediction.far_points).all(axis=1)) if ok)
         self.diagnostics.report(OK, f"{prediction.task.name}: keypoints published in "
                                     f"{prediction.timings_s['total']:.3f} s", values)
 

@@ -3,8 +3,9 @@
 
 Stages (each timed): object masks (depth or SAM; reused when the same frame comes again,
 e.g. a second task on one image) -> crop around the object (optional) ->
-preprocess -> backbone -> HFF -> LMSC candidates -> per-role selection -> depth lifting ->
-transform to the output frame with the cell calibration's hand-eye extrinsic.
+preprocess -> backbone -> HFF -> LMSC candidates -> per-role selection -> depth lifting and
+each keypoint's far-side point (:mod:`~mka_perception.geometry.far_side`) -> transform to
+the output frame with the cell calibration's hand-eye extrinsic.
 Failures that mean "no keypoints" raise a :class:`~mka_perception.errors.PerceptionError`
 subclass; keypoints without usable depth come back with ``valid`` False and a reason
 (:meth:`Prediction.require_valid` turns that into :class:`InvalidDepthError`).
@@ -23,9 +24,11 @@ from mka_msgs_py.calibration import CellCalibration, load_calibration
 from mka_msgs_py.camera_info import Intrinsics
 from mka_msgs_py.contract import BASE_FRAME, KEYPOINT_ROLES
 from mka_msgs_py.images import depth_to_metres
+from mka_msgs_py.poses import transform_points
 from mka_msgs_py.tasks import Task, parse_task
 
 from .errors import InvalidDepthError, UnknownTaskError
+from .geometry.far_side import FarSideConfig, FarSideEstimator
 from .geometry.lifting import KeypointLifter, LiftedKeypoints, LiftingConfig
 from .masks.depth_masks import DepthMaskConfig, DepthMaskSource
 from .masks.regions import MaskSource, ObjectMasks
@@ -77,8 +80,9 @@ class Prediction:
 
     ``pixels`` ``(3, 2)`` ``(u, v)`` in the colour image; ``scores`` ``(3,)`` selector
     probabilities; ``points_camera``/``points`` ``(3, 3)`` metres in the camera frame /
-    ``frame_id`` (NaN where invalid); ``valid``/``reasons`` per keypoint; ``timings_s``
-    seconds per stage plus ``total``.
+    ``frame_id`` (NaN where invalid); ``valid``/``reasons`` per keypoint;
+    ``far_points_camera``/``far_points`` ``(3, 3)`` each keypoint's far-side point, same
+    frames (NaN where none was estimated); ``timings_s`` seconds per stage plus ``total``.
     """
 
     task: Task
@@ -92,6 +96,8 @@ class Prediction:
     reasons: tuple[str, ...]
     masks: ObjectMasks
     candidates: Candidates
+    far_points_camera: np.ndarray
+    far_points: np.ndarray
     timings_s: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -186,7 +192,8 @@ class KeypointPredictor:
     def __init__(self, config: PredictorConfig | None = None,
                  depth_masks: DepthMaskConfig | None = None, sam: SamMaskConfig | None = None,
                  lifting: LiftingConfig | None = None, model: CMKA | None = None,
-                 calibration: CellCalibration | None = None, sam_predictor=None) -> None:
+                 calibration: CellCalibration | None = None, sam_predictor=None,
+                 far_side: FarSideConfig | None = None) -> None:
         self.config = config or PredictorConfig()
         c = self.config
         if c.mask_source not in MASK_SOURCES:
@@ -196,6 +203,7 @@ class KeypointPredictor:
         self.calibration = calibration or load_calibration(c.calibration)
         self.lifter = KeypointLifter(lifting or LiftingConfig(), self.calibration,
                                      c.output_frame, c.depth_on_object_only)
+        self.far_side_estimator = FarSideEstimator(far_side or FarSideConfig())
         self.model = model if model is not None else self._load_model()
         self.model.to(c.device).eval()
         if tuple(self.model.config.roles) != KEYPOINT_ROLES:
@@ -237,6 +245,14 @@ class KeypointPredictor:
         ``depth_on_object_only``. Returns the camera-frame lift and its ``(K, 3)`` points in
         ``output_frame`` (NaN where invalid)."""
         return self.lifter.lift(pixels, depth_m, intrinsics, object_mask)
+
+    def far_side(self, pixels: np.ndarray, lifted: LiftedKeypoints, intrinsics: Intrinsics,
+                 object_mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The far-side points of ``lifted`` (the :meth:`lift` of ``pixels``) measured on
+        ``object_mask``: ``(K, 3)`` in the camera frame and in ``output_frame`` (NaN rows
+        where none was estimated)."""
+        far = self.far_side_estimator.estimate(pixels, lifted, intrinsics, object_mask)
+        return far, transform_points(self.lifter.output_from_camera, far)
 
     def parse(self, task: str | Task) -> tuple[Task, int]:
         """Task and affordance class index; :class:`UnknownTaskError` when not usable."""
@@ -288,8 +304,9 @@ class KeypointPredictor:
         pixels = image_candidates.pixels[index]
         with timer.stage("lifting"):
             lifted, points = self.lift(pixels, depth_m, intrinsics, union)
+            far_camera, far = self.far_side(pixels, lifted, intrinsics, union)
         timer.timings["total"] = time.perf_counter() - start
         return Prediction(task, tuple(self.model.config.roles), pixels,
                           selection.scores[0].cpu().numpy(), lifted.points, points,
                           self.config.output_frame, lifted.valid, lifted.reasons, masks,
-                          image_candidates, timer.timings)
+                          image_candidates, far_camera, far, timer.timings)
