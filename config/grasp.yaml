@@ -23,6 +23,13 @@ grasp_node:
     camera_frame: ""
     keypoint_timeout_s: 3.0      # reject keypoints whose stamp (= image stamp) is older; CPU perception takes ~1 s
     marker_line_width_m: 0.005
+    far_side:
+      # Plan from the keypoints with their far-side points (PoseArray, 6 poses: F, L, W, then
+      # the point behind each along its camera ray): per role the seen or the far-side point,
+      # whichever combination fits the grasp type's contact triangle (docs/grasp.md).
+      # false = plan from keypoints_topic alone.
+      enabled: true
+      keypoints_topic: /mka/keypoints/with_far_side
     fit:
       adjustment: anchored       # anchored (paper: functional contact exactly on K0) | kabsch
       max_residual_m: 0.02       # kabsch only: largest RMS residual per point; anchored reports it

@@ -38,21 +38,21 @@ def record_scene(path: Path, tools: Sequence[str] = ("drill",), seed: int = 0,
 
 
 def kgt_planner():
-    """mka_grasp's planner configured like grasp_node, with the shipped limits."""
-    from mka_grasp.calibration_check import TriangleLimits
-    from mka_grasp.fit import FitConfig
-    from mka_grasp.planner import GraspPlanner
-    from mka_grasp.plausibility import PlausibilityLimits
-    from mka_grasp.wrist_target import ApproachConfig
+    """mka_grasp's planner configured like grasp_node, with the shipped limits (the grasp
+    file's own contact calibration, as the cell runs it)."""
+    from mka_sim.cell_config import CellFiles, kgt_planner as configured
 
-    grasp = node_parameters("grasp.yaml", "grasp_node")
-    return GraspPlanner.from_files(
-        grasp["calibration_file"], grasp["gestures_file"],
-        fit=config_from_parameters(FitConfig, grasp, "fit"),
-        approach=config_from_parameters(ApproachConfig, grasp, "approach"),
-        limits=config_from_parameters(TriangleLimits, grasp, "hand_triangle"),
-        contact_calibration_file=grasp["contact_calibration_file"],
-        plausibility=config_from_parameters(PlausibilityLimits, grasp, "plausibility"))
+    return configured(CellFiles(contact_calibration=""))
+
+
+def planned_points(kgt, keypoints: np.ndarray, far_side: np.ndarray, task: str) -> np.ndarray:
+    """The points grasp_node plans from: its choice between each keypoint and its far-side
+    point when the shipped grasp.yaml has ``far_side.enabled``, else the keypoints."""
+    from mka_sim.cell_config import CellFiles, far_side_choice
+
+    if far_side_choice(CellFiles()).enabled:
+        return kgt.choose_far_side(keypoints, far_side, task).points
+    return keypoints
 
 
 def arm_planner():
@@ -78,6 +78,7 @@ def graspable_init_seed(frame, tasks: Sequence[str], seeds: range = range(24)) -
     """First untrained-model seed whose keypoints on ``frame`` plan for every task."""
     from mka_grasp.errors import KeypointError
     from mka_perception.errors import PerceptionError
+    from mka_perception.geometry.far_side import FarSideConfig
     from mka_perception.geometry.lifting import LiftingConfig
     from mka_perception.masks.depth_masks import DepthMaskConfig
     from mka_perception.pipeline import KeypointPredictor, PredictorConfig
@@ -90,11 +91,13 @@ def graspable_init_seed(frame, tasks: Sequence[str], seeds: range = range(24)) -
         predictor = KeypointPredictor(
             config_from_parameters(PredictorConfig, perception, init_seed=seed),
             depth_masks=config_from_parameters(DepthMaskConfig, perception, "depth_masks"),
-            lifting=config_from_parameters(LiftingConfig, perception, "lifting"))
+            lifting=config_from_parameters(LiftingConfig, perception, "lifting"),
+            far_side=config_from_parameters(FarSideConfig, perception, "far_side"))
         try:
             for task in tasks:
-                points = predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics,
-                                           task).require_valid().points
+                prediction = predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics,
+                                               task).require_valid()
+                points = planned_points(kgt, prediction.points, prediction.far_points, task)
                 plan = kgt.plan(points, "base_link", task)
                 arm.plan_grasp(home, plan.pregrasp, plan.wrist)
         except (KeypointError, IkError, PerceptionError, TrajectoryRejected, ValueError):

@@ -22,7 +22,8 @@ import numpy as np
 import pytest
 
 from cell_scenario import REPO, arm_planner, executable, graspable_init_seed, home_joints, \
-    kgt_planner, record_scene, run_cell, write_cell_config
+    kgt_planner, planned_points, record_scene, run_cell, write_cell_config
+from mka_msgs_py.poses import pose_array_to_keypoints, pose_array_to_keypoints_with_far_side
 from mka_msgs_py.recording import Recording, read_rgbd_frames
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -91,12 +92,16 @@ def test_poses_are_the_kgt_of_the_published_keypoints(armed_run):
     report, output, _, _ = armed_run
     kgt = kgt_planner()
     keypoints = _messages(output, "/mka/keypoints")
+    with_far_side = _messages(output, "/mka/keypoints/with_far_side")
     wrists = _messages(output, "/mka/grasp/wrist_pose")
     pregrasps = _messages(output, "/mka/grasp/pregrasp_pose")
-    assert len(keypoints) == len(wrists) == len(pregrasps) == len(TASKS)
-    for task, kp, wrist, pregrasp, outcome in zip(TASKS, keypoints, wrists, pregrasps, report):
-        points = np.array([[p.position.x, p.position.y, p.position.z] for p in kp.poses])
-        plan = kgt.plan(points, kp.header.frame_id, task)
+    assert len(keypoints) == len(with_far_side) == len(wrists) == len(pregrasps) == len(TASKS)
+    for task, kp, both, wrist, pregrasp, outcome in zip(TASKS, keypoints, with_far_side, wrists,
+                                                         pregrasps, report):
+        assert both.header == kp.header
+        near, far = pose_array_to_keypoints_with_far_side(both)
+        np.testing.assert_array_equal(near, pose_array_to_keypoints(kp))
+        plan = kgt.plan(planned_points(kgt, near, far, task), kp.header.frame_id, task)
         for msg, expected in ((wrist, plan.wrist), (pregrasp, plan.pregrasp)):
             assert msg.header.frame_id == "base_link"
             assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == \

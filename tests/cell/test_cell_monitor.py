@@ -33,7 +33,8 @@ def _through_planning(monitor: TaskMonitor) -> None:
                           {"time_backbone_s": "0.4", "time_total_s": "0.6", "task": "press_drill"})
     monitor.on_keypoints(np.eye(3), "base_link", STAMP)
     monitor.on_diagnostic("/grasp_node", OK, "planned press_drill",
-                          {"rms_residual_m": "0.004", "task": "press_drill"})
+                          {"rms_residual_m": "0.004", "task": "press_drill",
+                           "far_side_roles": "little_finger, wrist"})
     monitor.on_pose("pregrasp", np.eye(4), STAMP)
     monitor.on_pose("wrist", np.eye(4), STAMP)
     monitor.on_trajectory(3.5, [0.1] * 6)
@@ -57,6 +58,7 @@ def test_full_grasp_succeeds_only_after_this_sequence_ends():
     assert outcome.summary == "sequence completed: hand closed, arm lifted"
     assert outcome.driver_phases[-1] == "done_holding"
     assert outcome.rms_residual_m == 0.004
+    assert outcome.far_side_roles == ("little_finger", "wrist")
     assert outcome.perception_timings_s == {"backbone": 0.4, "total": 0.6}
     assert abs(outcome.goal_error_rad - 0.02) < 1e-12
     assert set(outcome.stage_latency_s) >= {"keypoints", "wrist", "trajectory", "finished"}
@@ -193,6 +195,7 @@ def test_report_names_every_stage_and_json_is_plain():
     text = format_report([monitor.outcome], "base_link")
     for expected in ("Task 'Press Drill' on the live camera: PLANNED", "functional_finger",
                      "KGT residual       4.0 mm", "plan duration      3.50 s",
+                     "far-side points    little_finger, wrist (planned from the far side",
                      "hand closed shape  [100, 100, 100, 0, 500, 900]",
                      "perception         backbone 400 ms",
                      "0/1 runs completed the grasp chain, 1 planned only"):
@@ -200,6 +203,7 @@ def test_report_names_every_stage_and_json_is_plain():
     data = outcome_to_json(monitor.outcome)
     assert data["keypoints"] == np.eye(3).tolist() and data["plan_duration_s"] == 3.5
     assert data["result"] == "planned" and data["success"] is True
+    assert data["far_side_roles"] == ["little_finger", "wrist"]
 
 
 def _ended(task: str, frame: int, result: RunResult) -> TaskMonitor:

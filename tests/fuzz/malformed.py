@@ -132,18 +132,23 @@ def _pose(xyz, quaternion) -> Pose:
     return pose
 
 
-def malformed_keypoint_arrays(valid_points: np.ndarray, frame: str,
-                              timeout_s: float) -> st.SearchStrategy:
+def malformed_keypoint_arrays(valid_points: np.ndarray, frame: str, timeout_s: float,
+                              far_side: bool = False) -> st.SearchStrategy:
     """Makers of PoseArrays grasp_node must refuse: wrong count, non-finite, unknown frame,
     unusable stamp, coincident or collinear points (``valid_points`` (3, 3) in ``frame``,
-    stamped now, would be accepted)."""
+    stamped now, would be accepted). With ``far_side``, the 6-pose layout of the far-side
+    topic: each keypoint set followed by itself as far-side points, and also valid
+    keypoints with a non-finite far-side point or none."""
     identity = (0.0, 0.0, 0.0, 1.0)
+    copies = 2 if far_side else 1
 
-    def build(points, frame_id=frame, at=stamp):
+    def build(points, frame_id=frame, at=stamp, far=None):
+        poses = list(points) * copies if far is None else list(points) + list(far)
+
         def make(now: int) -> PoseArray:
             msg = PoseArray()
             msg.header.frame_id, msg.header.stamp = frame_id, at(now)
-            msg.poses = [_pose(p, identity) for p in points]
+            msg.poses = [_pose(p, identity) for p in poses]
             return msg
         return make
 
@@ -152,13 +157,18 @@ def malformed_keypoint_arrays(valid_points: np.ndarray, frame: str,
         points[row, col] = value
         return build(points)
 
+    def with_bad_far_side(row, col, value):
+        far = np.array(valid_points, dtype=float)
+        far[row, col] = value
+        return build(valid_points, far=far)
+
     def collinear(t):
         a, b = valid_points[0], valid_points[1]
         return build([a, b, a + t * (b - a)])
     finite = st.floats(-10, 10)
-    return st.one_of(
+    cases = [
         st.lists(st.tuples(finite, finite, finite), max_size=8).filter(lambda p: len(p) != 3)
-        .map(build),
+        .map(build),                                   # 2 n != 6 poses in the far-side layout
         st.builds(with_bad_value, st.integers(0, 2), st.integers(0, 2), BAD_FLOATS),
         st.text(max_size=20).filter(lambda f: f not in (frame, BASE_FRAME,
                                                        "camera_color_optical_frame"))
@@ -166,7 +176,11 @@ def malformed_keypoint_arrays(valid_points: np.ndarray, frame: str,
         unusable_stamps(timeout_s, timeout_s).map(lambda at: build(valid_points, at=at)),
         st.integers(0, 2).map(lambda i: build([valid_points[i]] * 3)),
         st.floats(-3, 3).map(collinear),
-    )
+    ]
+    if far_side:
+        cases += [st.builds(with_bad_far_side, st.integers(0, 2), st.integers(0, 2), BAD_FLOATS),
+                  st.just(build(valid_points, far=[]))]          # no far side at all
+    return st.one_of(*cases)
 
 
 def unit_quaternions() -> st.SearchStrategy[tuple]:

@@ -47,7 +47,9 @@ POINTS = np.array([[0.45, -0.05, 0.09], [0.45, -0.04, 0.16], [0.45, 0.02, 0.01]]
 NODES = {
     "keypoint_node": ("mka_perception", [
         "-p", f"checkpoint:={CHECKPOINT}", "-p", "task_timeout_s:=0.2",
-        "-p", f"keypoints_topic:={OUT}/keypoints", "-p", f"debug_image_topic:={OUT}/debug",
+        "-p", f"keypoints_topic:={OUT}/keypoints",
+        "-p", f"keypoints_with_far_side_topic:={OUT}/keypoints_with_far_side",
+        "-p", f"debug_image_topic:={OUT}/debug",
         "-p", f"markers_topic:={OUT}/markers"]),
     "grasp_node": ("mka_grasp", [
         "-p", f"wrist_pose_topic:={OUT}/wrist", "-p", f"pregrasp_pose_topic:={OUT}/pregrasp",
@@ -65,7 +67,8 @@ NODES = {
         "-p", f"speed_scaling_topic:={SIM}/speed_scaling",
         "-p", f"program_running_topic:={SIM}/robot_program_running"]),
 }
-OUTPUT_TYPES = {"keypoints": PoseArray, "wrist": PoseStamped, "pregrasp": PoseStamped,
+OUTPUT_TYPES = {"keypoints": PoseArray, "keypoints_with_far_side": PoseArray,
+                "wrist": PoseStamped, "pregrasp": PoseStamped,
                 "close": JointState, "preshape": JointState,
                 "planned": JointTrajectory}
 
@@ -78,7 +81,7 @@ def _burst(strategy):
 @given(colors=_burst(malformed_images(SCENE.intrinsics.width, SCENE.intrinsics.height)),
        infos=_burst(malformed_camera_infos(camera_info_from_intrinsics(SCENE.intrinsics))),
        tasks=_burst(task_strings()),
-       keypoints=_burst(malformed_keypoint_arrays(POINTS, BASE_FRAME, 1.0)),
+       keypoints=_burst(malformed_keypoint_arrays(POINTS, BASE_FRAME, 1.0, far_side=True)),
        poses=_burst(malformed_target_poses(BASE_FRAME)),
        gestures=_burst(malformed_hand_commands()),
        trajectories=_burst(malformed_trajectories(np.array(HOME_POSITIONS),
@@ -109,7 +112,7 @@ def test_malformed_bursts_over_dds(colors, infos, tasks, keypoints, poses, gestu
                                camera_qos()),
                   "info": pub(CameraInfo, "/camera/camera/color/camera_info", camera_qos())}
         task = pub(String, "/mka/task", 10)
-        keypoint_pub = pub(PoseArray, "/mka/keypoints", 10)
+        keypoint_pub = pub(PoseArray, "/mka/keypoints/with_far_side", 10)  # grasp_node's, shipped
         pose_pubs = [pub(PoseStamped, "/mka/grasp/pregrasp_pose", 10),
                      pub(PoseStamped, "/mka/grasp/wrist_pose", 10)]
         gesture_pubs = [pub(JointState, "/mka/grasp/hand_command", 10),

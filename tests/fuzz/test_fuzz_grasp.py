@@ -1,5 +1,6 @@
 """grasp_node fuzzed through its real callbacks: malformed keypoint PoseArrays and task
-strings never raise out of a callback and never produce a pose, gesture or marker."""
+strings never raise out of a callback and never produce a pose, gesture or marker, in both
+keypoint layouts (with far-side points, as shipped, and the keypoints alone)."""
 from __future__ import annotations
 
 import numpy as np
@@ -8,7 +9,8 @@ from hypothesis import given, settings, strategies as st
 from std_msgs.msg import String
 
 from mka_msgs_py.contract import BASE_FRAME
-from mka_msgs_py.poses import keypoints_to_pose_array, transform_points
+from mka_msgs_py.poses import (keypoints_to_pose_array, keypoints_with_far_side_to_pose_array,
+                               transform_points)
 from inprocess_nodes import Recorded
 from malformed import malformed_keypoint_arrays, stamp, task_strings
 from ros_harness import ros_harness
@@ -24,12 +26,15 @@ def _flange() -> np.ndarray:
     return pose
 
 
-@pytest.fixture(scope="module")
-def node():
+@pytest.fixture(scope="module", params=[True, False], ids=["with_far_side", "keypoints_alone"])
+def node(request):
+    from rclpy.parameter import Parameter
+
     from mka_grasp.grasp_node import GraspNode
 
     with ros_harness() as harness:
-        grasp = GraspNode(context=harness.context)
+        grasp = GraspNode(context=harness.context, parameter_overrides=[
+            Parameter("far_side.enabled", value=request.param)])
         grasp.recorded = Recorded(grasp)
         grasp.valid_points = transform_points(_flange(), grasp.planner.hand_points("index"))
         try:
@@ -42,10 +47,18 @@ def _now(node) -> int:
     return node.get_clock().now().nanoseconds
 
 
+def _valid(node, at: int):
+    """The fixture's valid keypoints in the node's layout (far-side points = themselves)."""
+    if node.far_side.enabled:
+        return keypoints_with_far_side_to_pose_array(node.valid_points, node.valid_points,
+                                                     BASE_FRAME, stamp(at))
+    return keypoints_to_pose_array(node.valid_points, BASE_FRAME, stamp(at))
+
+
 def test_the_fixture_answers_valid_keypoints(node):
     node._on_task(String(data="press drill"))
     node.recorded.clear()
-    node._on_keypoints(keypoints_to_pose_array(node.valid_points, BASE_FRAME, stamp(_now(node))))
+    node._on_keypoints(_valid(node, _now(node)))
     assert node.recorded.count() > 0, node.diagnostics.message
 
 
@@ -54,7 +67,8 @@ def test_the_fixture_answers_valid_keypoints(node):
 def test_malformed_keypoints(node, data):
     node._on_task(String(data="press drill"))
     make = data.draw(malformed_keypoint_arrays(node.valid_points, BASE_FRAME,
-                                               node.config.keypoint_timeout_s))
+                                               node.config.keypoint_timeout_s,
+                                               node.far_side.enabled))
     node.recorded.clear()
     node._on_keypoints(make(_now(node)))
     assert node.recorded.count() == 0, node.diagnostics.message
@@ -68,5 +82,5 @@ def test_task_strings_clear_the_task_and_give_no_output(node, task):
     node._on_task(String(data=task))
     assert node.task is None
     node.recorded.clear()
-    node._on_keypoints(keypoints_to_pose_array(node.valid_points, BASE_FRAME, stamp(_now(node))))
+    node._on_keypoints(_valid(node, _now(node)))
     assert node.recorded.count() == 0

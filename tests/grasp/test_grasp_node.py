@@ -1,4 +1,9 @@
-"""grasp_node through real rclpy: the installed executable with config/grasp.yaml."""
+"""grasp_node through real rclpy: the installed executable with config/grasp.yaml, planning
+from the keypoints with their far-side points (as shipped) and from the keypoints alone.
+
+In the far-side mode every keypoint message of a test goes out with far-side points equal
+to its keypoints (no alternative: the node must answer exactly as from the keypoints alone);
+the far-side tests at the end give real alternatives."""
 from __future__ import annotations
 
 import threading
@@ -38,10 +43,21 @@ def _header(msg):
     return msg.markers[0].header if isinstance(msg, MarkerArray) else msg.header
 
 
-class Cell:
-    """A test node that feeds grasp_node and records everything it publishes."""
+def with_far_side(msg: PoseArray, far_points=None) -> PoseArray:
+    """``msg`` followed by far-side points (default: its own poses again)."""
+    out = PoseArray()
+    out.header = msg.header
+    far = list(msg.poses) if far_points is None else [_pose(p) for p in far_points]
+    out.poses = list(msg.poses) + far
+    return out
 
-    def __init__(self, harness) -> None:
+
+class Cell:
+    """A test node that feeds grasp_node and records everything it publishes; with
+    ``far_side`` it sends on the far-side topic (see the module docstring)."""
+
+    def __init__(self, harness, far_side: bool) -> None:
+        self.far_side = far_side
         self.node = harness.node("grasp_node_tester")
         self.lock = threading.Lock()
         self.received = defaultdict(list)
@@ -49,7 +65,8 @@ class Cell:
         self.changes = RepeatFilter()
         # A plain volatile publisher, as `ros2 topic pub` creates: grasp_node must accept it.
         self.task = self.node.create_publisher(String, "/mka/task", 10)
-        self.keypoints = self.node.create_publisher(PoseArray, "/mka/keypoints", 10)
+        topic = "/mka/keypoints/with_far_side" if far_side else "/mka/keypoints"
+        self.keypoints = self.node.create_publisher(PoseArray, topic, 10)
         for topic, kind in OUTPUTS.items():
             self.node.create_subscription(kind, topic, self._keeper(topic), 10)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 50)
@@ -94,18 +111,22 @@ class Cell:
         self.task.publish(String(data=text))
         return self.diagnostic_after(count, lambda s: s.message.startswith("task "))
 
-    def send(self, msg):
+    def send(self, msg, as_is=False):
+        """Publish keypoints (with far-side copies in the far-side mode unless ``as_is``)
+        and return grasp_node's answer to them."""
         count = len(self.diagnostics)
-        self.keypoints.publish(msg)
+        self.keypoints.publish(msg if as_is or not self.far_side else with_far_side(msg))
         return self.diagnostic_after(count, lambda s: "planned" in s.message
                                      or "rejected" in s.message)
 
 
-@pytest.fixture(scope="module")
-def cell():
+@pytest.fixture(scope="module", params=["with_far_side", "keypoints_alone"])
+def cell(request):
     args = ["--ros-args", "--params-file", str(REPO / "config" / "grasp.yaml")]
+    if request.param == "keypoints_alone":
+        args += ["-p", "far_side.enabled:=false"]
     with ros_harness() as harness, run_node("mka_grasp", "grasp_node", args) as process:
-        tester = Cell(harness)
+        tester = Cell(harness, far_side=request.param == "with_far_side")
         assert wait_for(lambda: tester.keypoints.get_subscription_count() > 0
                         and tester.task.get_subscription_count() > 0
                         and all(tester.node.count_publishers(t) > 0 for t in OUTPUTS), 20.0), \
@@ -176,14 +197,17 @@ def test_base_frame_keypoints_for_a_thumb_task(cell, planner):
     np.testing.assert_allclose(pose_to_matrix(wrist.pose), flange, atol=1e-6)
 
 
+def _pose(point):
+    pose = Pose()
+    pose.position.x, pose.position.y, pose.position.z = (float(c) for c in point)
+    pose.orientation.w = 1.0
+    return pose
+
+
 def _pose_array(points, frame_id, stamp):
     msg = PoseArray()
     msg.header.frame_id, msg.header.stamp = frame_id, stamp
-    for x, y, z in points:
-        pose = Pose()
-        pose.position.x, pose.position.y, pose.position.z = float(x), float(y), float(z)
-        pose.orientation.w = 1.0
-        msg.poses.append(pose)
+    msg.poses = [_pose(point) for point in points]
     return msg
 
 
@@ -274,3 +298,38 @@ def test_a_missing_contact_overlay_stops_the_node_naming_it():
         output, _ = process.communicate(timeout=20)
     assert process.returncode == 1
     assert "cannot start" in output and "/nonexistent/contacts.yaml" in output
+
+
+@pytest.mark.parametrize("cell", ["with_far_side"], indirect=True)
+def test_a_hidden_contact_is_taken_from_its_far_side(cell, planner):
+    cell.set_task("Press Drill")
+    flange = _flange()
+    contacts = transform_points(flange, planner.contact_points("press_drill"))
+    camera = load_calibration().base_from_camera[:3, 3]
+    rays = (contacts - camera) / np.linalg.norm(contacts - camera, axis=1, keepdims=True)
+    near = contacts - [[0.0], [0.035], [0.0]] * rays      # the little-finger contact is hidden
+    stamp = cell.now()
+    status = cell.send(with_far_side(keypoints_to_pose_array(near, "base_link", stamp),
+                                     near + 0.035 * rays), as_is=True)
+    assert status_level(status) == OK, status.message
+    assert status_values(status)["far_side_roles"] == "little_finger"
+    assert float(status_values(status)["rms_residual_m"]) < 1e-6
+    wrist = _wait_outputs(cell, stamp, ["/mka/grasp/wrist_pose"])["/mka/grasp/wrist_pose"]
+    np.testing.assert_allclose(pose_to_matrix(wrist.pose), flange, atol=1e-6)
+
+
+@pytest.mark.parametrize("cell", ["with_far_side"], indirect=True)
+def test_the_far_side_topic_refuses_keypoints_without_their_far_side(cell, planner):
+    cell.set_task("Press Drill")
+    good = transform_points(_flange(), planner.contact_points("press_drill"))
+    nan_far = good.copy()
+    nan_far[2, 0] = np.nan
+    for build in (lambda stamp: keypoints_to_pose_array(good, "base_link", stamp),
+                  lambda stamp: with_far_side(keypoints_to_pose_array(good, "base_link", stamp),
+                                              nan_far)):
+        msg = build(cell.now())
+        status = cell.send(msg, as_is=True)
+        assert status_level(status) == ERROR and status_values(status)["reason"] == \
+            "invalid_keypoints", status.message
+        time.sleep(0.3)
+        assert not any(cell.stamped(t, msg.header.stamp) for t in OUTPUTS)

@@ -2,16 +2,18 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 import yaml
+from mka_msgs_py.calibration import load_calibration
 from mka_msgs_py.config import resolve_config
 
 from mka_sim.closed_loop import (ClosedLoop, ClosedLoopConfig, TrialResult, load_closed_loop_config,
                                   pooled, sensor_rng, summarise)
 from mka_sim.evaluate import TASKS, main
-from mka_sim.keypoint_source import OracleKeypoints
+from mka_sim.keypoint_source import OracleKeypoints, SourceKeypoints
 from mka_sim.calibrate import main as calibrate_main, reference_pose
 from mka_sim.camera import RgbdRenderer
 from mka_sim.tools import find_task
@@ -84,6 +86,8 @@ def test_cli_writes_json_and_a_table(tmp_path, capsys):
     assert output.with_suffix(".png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     out = capsys.readouterr().out
     assert "| hold_kettle | 1 |" in out and "config grasp:" in out and "sim_contact_calibration.yaml" in out
+    assert document["far_side"] is True and "hidden contacts: per keypoint the seen or its " \
+        "far-side point" in out and "(grasp far_side.enabled true)" in out
 
 
 @pytest.mark.parametrize("source", ["checkpoint", "candidates"])
@@ -207,6 +211,44 @@ def test_the_trials_frame_carries_the_sensors_noise_and_holes_repeatably():
     moved = seen & (frames[0] > 0) & (frames[0] != exact)
     assert moved.sum() > 0.3 * seen.sum()                        # ~1 mm noise at ~1 m
     assert np.abs(frames[0][moved].astype(float) - exact[moved]).max() < 10.0
+
+
+class HiddenLittleFinger:
+    """Ground-truth contacts as one view would give them: the little-finger contact lifted
+    3 cm nearer the camera along its ray, with every keypoint's point 3 cm behind it as its
+    far side (only the little finger's is the true contact)."""
+
+    needs_images = False
+
+    def __init__(self, camera: np.ndarray) -> None:
+        self.camera = camera
+
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base):
+        truth = np.asarray(ground_truth_base, dtype=float)
+        rays = (truth - self.camera) / np.linalg.norm(truth - self.camera, axis=1, keepdims=True)
+        near = truth - [[0.0], [0.03], [0.0]] * rays
+        return SourceKeypoints(near, near + 0.03 * rays)
+
+
+@pytest.mark.parametrize("far_side", [True, False])
+def test_the_loop_chooses_far_side_points_as_grasp_yaml_says(tmp_path, far_side):
+    config = load_closed_loop_config()
+    if not far_side:                      # the shipped grasp.yaml with far_side.enabled false
+        grasp = yaml.safe_load(resolve_config("grasp.yaml").read_text())
+        grasp["grasp_node"]["ros__parameters"]["far_side"]["enabled"] = False
+        (tmp_path / "grasp.yaml").write_text(yaml.safe_dump(grasp))
+        config = replace(config, files=replace(config.files, grasp=str(tmp_path / "grasp.yaml")))
+    camera = load_calibration().base_from_camera[:3, 3]
+    loop = ClosedLoop(HiddenLittleFinger(camera), config)
+    try:
+        assert loop.far_side.enabled is far_side
+        result = loop.run_trial("Press Drill", 0, REGRESSION_SEED)
+    finally:
+        loop.close()
+    if far_side:       # the true contacts were chosen: the ground truth's own grasp
+        assert result.tpc == 1.0 and result.fgs, result.reason
+    else:              # the lifted little-finger contact is 3 cm off its region
+        assert result.tpc == pytest.approx(2.0 / 3.0)
 
 
 def _trial(task: str, fgs: bool, tpc: float) -> TrialResult:

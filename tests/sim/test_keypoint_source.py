@@ -1,6 +1,6 @@
 """The closed loop's keypoint sources that read the frame: the checkpoint's keypoints, the
 candidate oracle (the checkpoint's own candidates nearest the ground truth) and the pixel
-oracle (the ground truth's own pixels, lifted)."""
+oracle (the ground truth's own pixels, lifted), each with its keypoints' far-side points."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -43,21 +43,32 @@ def test_each_role_gets_the_candidate_nearest_its_ground_truth(oracle, frame):
     candidates = lifted_candidates(oracle, frame)
     assert len(candidates) >= 3
     truth = candidates[[2, 0, 1]] + np.array([0.001, -0.001, 0.0005])   # near three of them
-    chosen = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
-    np.testing.assert_array_equal(chosen, candidates[[2, 0, 1]])
+    found = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
+    np.testing.assert_array_equal(found.points, candidates[[2, 0, 1]])
+    assert found.far_side.shape == (3, 3)          # behind each chosen candidate on its ray
+    camera = oracle._predictor.calibration.base_from_camera[:3, 3]
+    for near, far in zip(found.points, found.far_side[np.isfinite(found.far_side).all(axis=1)]):
+        ray = (near - camera) / np.linalg.norm(near - camera)
+        assert 0.0 < (far - near) @ ray < 0.1
+        np.testing.assert_allclose(np.cross(far - near, ray), 0.0, atol=1e-9)
 
 
 def test_two_roles_never_share_a_candidate(oracle, frame):
     candidates = lifted_candidates(oracle, frame)
     truth = np.repeat(candidates[:1], 3, axis=0)                     # all nearest one candidate
-    chosen = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
+    chosen = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
+                              truth).points
     assert np.isfinite(chosen).all() and len(np.unique(chosen, axis=0)) == 3
     assert any(np.array_equal(row, candidates[0]) for row in chosen)
 
 
 def test_the_checkpoint_source_returns_its_selected_keypoints_among_the_candidates(frame):
     source = CheckpointKeypoints(str(CHECKPOINT))
-    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, None)
+    found = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, None)
+    points = found.points
+    prediction = source._predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics,
+                                           "press drill")
+    np.testing.assert_array_equal(found.far_side, prediction.far_points)
     candidates = lifted_candidates(source, frame)
     assert points.shape == (3, 3)
     for point in points[np.isfinite(points).all(axis=1)]:
@@ -79,7 +90,8 @@ def test_the_pixel_oracle_lifts_the_ground_truths_own_pixels(frame):
     assert np.isfinite(truth).all()
     np.testing.assert_allclose(source.pixels(truth, frame.intrinsics),
                                np.stack([cols[picks], rows[picks]], axis=1), atol=1e-6)
-    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
+    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
+                              truth).points
     np.testing.assert_allclose(points, truth, atol=1e-9)
 
 
@@ -91,9 +103,14 @@ def test_a_hidden_contact_comes_back_on_the_surface_in_front_of_it(frame):
     surface = object_points(source, frame, pixel)[0]
     camera = source._lifter.calibration.base_from_camera[:3, 3]
     behind = surface + 0.03 * (surface - camera) / np.linalg.norm(surface - camera)   # 3 cm deeper
-    points = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
-                              np.stack([behind, surface, surface]))
-    np.testing.assert_allclose(points[0], surface, atol=1e-6)
+    found = source.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
+                             np.stack([behind, surface, surface]))
+    np.testing.assert_allclose(found.points[0], surface, atol=1e-6)
+    # its far-side point lies deeper on the same ray, within the tool's width
+    depth = (found.far_side[0] - surface) @ (surface - camera) / np.linalg.norm(surface - camera)
+    assert 0.005 < depth < 0.1
+    np.testing.assert_allclose(np.cross(found.far_side[0] - surface, surface - camera), 0.0,
+                               atol=1e-9)
 
 
 def test_pixel_noise_has_its_standard_deviation_and_repeats_for_a_seed(frame):

@@ -9,7 +9,7 @@ grasp sequence reaches a terminal phase.
 Every node's reports are read as structured status, never as log text. keypoint_node's
 and grasp_node's count only when their ``task`` key names this task (the sentence, or
 its normalised ``<affordance>_<tool>`` name); the level says failure or success, and the
-``time_*_s`` / ``rms_residual_m`` keys carry the figures. The driver's: the ``request``
+``time_*_s`` / ``rms_residual_m`` / ``far_side_roles`` keys carry the figures. The driver's: the ``request``
 key (:class:`~mka_ur5_inspire.arm.grasp_request.RequestState`) and the ``phase`` key
 (:class:`~mka_ur5_inspire.arm.grasp_sequence.Phase`) of the reports whose
 ``request_stamp_ns`` is this task's (the stamp of its wrist pose), so a report about an
@@ -99,6 +99,7 @@ class TaskOutcome:
     trajectory_goal: Optional[np.ndarray] = None
     final_joints: Optional[np.ndarray] = None
     rms_residual_m: Optional[float] = None
+    far_side_roles: Optional[tuple[str, ...]] = None
     perception_timings_s: dict[str, float] = field(default_factory=dict)
     stage_latency_s: dict[str, float] = field(default_factory=dict)
     driver_phases: list[str] = field(default_factory=list)
@@ -216,6 +217,8 @@ class TaskMonitor:
             return
         if "rms_residual_m" in values:
             self.outcome.rms_residual_m = float(values["rms_residual_m"])
+        if "far_side_roles" in values:
+            self.outcome.far_side_roles = tuple(filter(None, values["far_side_roles"].split(", ")))
         if level >= WARN and self.outcome.keypoints is not None:
             self.outcome.errors.append(f"grasp: {message}")
             if values.get("reason") in LIMIT_REASONS:

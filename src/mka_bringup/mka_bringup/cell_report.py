@@ -44,6 +44,9 @@ def format_outcome(outcome: TaskOutcome, base_frame: str) -> str:
             lines.append(f"    {role:<18} [{point[0]:+.3f} {point[1]:+.3f} {point[2]:+.3f}] m")
     if outcome.rms_residual_m is not None:
         lines.append(f"  KGT residual       {outcome.rms_residual_m * 1000:.1f} mm RMS per point")
+    if outcome.far_side_roles is not None:
+        lines.append(f"  far-side points    {', '.join(outcome.far_side_roles) or 'none'} "
+                     "(planned from the far side instead of the keypoint above)")
     lines.append(f"  wrist (tool0, {base_frame})  {_pose_text(outcome.wrist)}")
     lines.append(f"  pre-grasp                  {_pose_text(outcome.pregrasp)}")
     if outcome.plan_duration_s is not None:
@@ -148,12 +151,14 @@ def format_report(outcomes: Sequence[TaskOutcome], base_frame: str) -> str:
 
 
 def outcome_to_json(outcome: TaskOutcome) -> dict[str, Any]:
-    """JSON-ready dict of one outcome (arrays as nested lists)."""
+    """JSON-ready dict of one outcome (arrays and tuples as lists)."""
     def plain(value: Any) -> Any:
         if isinstance(value, RunResult):
             return value.value
         if isinstance(value, Judgement):
             return asdict(value)
+        if isinstance(value, tuple):
+            return list(value)
         return value.tolist() if isinstance(value, np.ndarray) else value
 
     data = {key: plain(value) for key, value in vars(outcome).items()}

@@ -7,6 +7,8 @@ Modules:
 - :mod:`.calibration_check` — Plausibility of the calibrated hand-keypoint triangles and
   contact offsets (``config/cell_calibration.yaml``).
 - :mod:`.errors` — Typed errors of the grasp core: each names what is wrong with its input.
+- :mod:`.far_side_choice` — Choosing, per keypoint, the seen surface point or its far-side
+  point.
 - :mod:`.fit` — Keypoint adjustment settings, and the least-squares (Kabsch) option.
 - :mod:`.gestures` — Coarse task gestures: FAH task_tool pair -> grasp type -> functional
   finger and hand shapes.

@@ -9,6 +9,7 @@ import sys
 from dataclasses import dataclass
 from typing import Optional
 
+import numpy as np
 from geometry_msgs.msg import PoseArray, PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -19,11 +20,13 @@ from mka_msgs_py import contract
 from mka_msgs_py.diagnostics import ERROR, OK, WARN
 from mka_msgs_py.node_tools import (DiagnosticsReporter, age_s, declare_config, run_node_main,
                                     task_qos)
-from mka_msgs_py.poses import make_pose_stamped, pose_array_to_keypoints
+from mka_msgs_py.poses import (make_pose_stamped, pose_array_to_keypoints,
+                               pose_array_to_keypoints_with_far_side)
 from mka_msgs_py.tasks import Task
 
 from .calibration_check import TriangleLimits
 from .errors import GestureError, KeypointError
+from .far_side_choice import FarSideChoiceConfig
 from .fit import FitConfig
 from .grasp_messages import hand_joint_state, triangle_markers
 from .keypoint_frames import check_fresh
@@ -34,8 +37,10 @@ from .wrist_target import ApproachConfig
 
 @dataclass
 class GraspNodeConfig:
-    """grasp_node's topics, files and timing (the KGT settings are the ``fit.``,
-    ``plausibility.``, ``approach.`` and ``hand_triangle.`` parameter groups).
+    """grasp_node's topics, files and timing (the KGT settings are the ``far_side.``,
+    ``fit.``, ``plausibility.``, ``approach.`` and ``hand_triangle.`` parameter groups; with
+    ``far_side.enabled`` the node plans from ``far_side.keypoints_topic`` instead of
+    ``keypoints_topic``).
 
     ``calibration_file`` / ``gestures_file``: YAML paths, or names in the config folder.
     ``contact_calibration_file``: optional overlay (path or config name) holding only
@@ -89,12 +94,15 @@ class GraspNode(Node):
         self._preshape = publish(JointState, self.config.hand_preshape_topic, 10)
         self._markers = publish(MarkerArray, self.config.markers_topic, 10)
         self.create_subscription(String, self.config.task_topic, self._on_task, task_qos())
-        self.create_subscription(PoseArray, self.config.keypoints_topic, self._on_keypoints, 10)
+        self.far_side = declare_config(self, FarSideChoiceConfig, prefix="far_side.")
+        self.keypoints_topic = (self.far_side.keypoints_topic if self.far_side.enabled
+                                else self.config.keypoints_topic)
+        self.create_subscription(PoseArray, self.keypoints_topic, self._on_keypoints, 10)
         self.diagnostics.report(WARN, "waiting for a task", self._counts())
 
     def _counts(self) -> dict:
         return {"task": self.task.name if self.task else "", "plans": self.plans,
-                "rejected": self.rejected}
+                "rejected": self.rejected, "keypoints_topic": self.keypoints_topic}
 
     def _on_task(self, msg: String) -> None:
         try:
@@ -117,8 +125,8 @@ class GraspNode(Node):
         try:
             age = age_s(self, msg.header.stamp)
             check_fresh(age, self.config.keypoint_timeout_s)
-            plan = self.planner.plan(pose_array_to_keypoints(msg), msg.header.frame_id,
-                                     self.task)
+            points, far_side_roles = self._read_keypoints(msg, self.task)
+            plan = self.planner.plan(points, msg.header.frame_id, self.task)
         except ValueError as error:
             reason = getattr(error, "reason", "invalid_keypoints")
             self._reject(str(error), reason, WARN if reason == KeypointError.STALE else ERROR)
@@ -134,9 +142,17 @@ class GraspNode(Node):
                                     f"contact triangle)", {
             **self._counts(), "grasp_type": plan.gesture.grasp_type,
             "finger": plan.gesture.finger, "adjustment": plan.adjustment.value,
+            "far_side_roles": ", ".join(far_side_roles),
             "rms_residual_m": plan.rms_residual,
             "max_point_residual_m": float(plan.residuals.max()),
             "keypoints_frame": msg.header.frame_id, "keypoints_age_s": age})
+
+    def _read_keypoints(self, msg: PoseArray, task: Task) -> tuple[np.ndarray, tuple[str, ...]]:
+        """The keypoints to plan from and the roles that took their far-side point."""
+        if not self.far_side.enabled:
+            return pose_array_to_keypoints(msg), ()
+        choice = self.planner.choose_far_side(*pose_array_to_keypoints_with_far_side(msg), task)
+        return choice.points, choice.far_side_roles
 
     def _reject(self, message: str, reason: str, level: int) -> None:
         self.rejected += 1

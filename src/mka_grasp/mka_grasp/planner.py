@@ -6,7 +6,8 @@ gesture, place that grasp type's calibrated contact triangle on the keypoints
 (anchored at the functional contact K0 by default, :mod:`mka_grasp.anchored`), map the
 functional finger's hand triangle with the same transform (the paper's adjusted points
 F_o, L_o, W_o), build the object frame O on them, and turn it into the flange grasp
-and pre-grasp poses (the lift is the driver's).
+and pre-grasp poses (the lift is the driver's). Keypoints that come with far-side
+points go through :meth:`GraspPlanner.choose_far_side` first.
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ from .anchored import anchor_triangle
 from .calibration_check import (TriangleLimits, check_calibration, check_contact_triangles,
                                 load_checked_calibration)
 from .errors import CalibrationError
+from .far_side_choice import SideChoice, choose_sides
 from .fit import Adjustment, FitConfig, fit_triangle
 from .gestures import DEFAULT_GESTURES, Gesture, GestureTable, load_gestures
 from .keypoint_frames import KeypointFrames
@@ -116,6 +118,13 @@ class GraspPlanner:
     def contact_points(self, task: str | Task) -> np.ndarray:
         """Calibrated ``(3, 3)`` contact triangle of ``task``'s grasp type in tool0 (m)."""
         return self._contacts[self.gestures.for_task(task).name].copy()
+
+    def choose_far_side(self, keypoints: np.ndarray, far_side: np.ndarray,
+                        task: str | Task) -> SideChoice:
+        """Per role, the keypoint or its far-side point (both ``(3, 3)``, one frame, m): the
+        combination that best fits ``task``'s calibrated contact triangle
+        (:func:`~mka_grasp.far_side_choice.choose_sides`); plan its ``points``."""
+        return choose_sides(keypoints, far_side, self.contact_points(task))
 
     def plan(self, keypoints: np.ndarray, frame_id: str, task: str | Task) -> GraspPlan:
         """Plan a grasp for role-ordered ``(3, 3)`` keypoints (m) given in ``frame_id``.

@@ -1,7 +1,7 @@
 """The configuration a simulated trial runs with: the shipped files of a real cell.
 
 KGT reads the ``grasp_node`` section of ``grasp.yaml`` (calibration and gesture files,
-``fit``, ``plausibility``, ``approach``, ``hand_triangle``) and the arm reads the
+``far_side``, ``fit``, ``plausibility``, ``approach``, ``hand_triangle``) and the arm reads the
 ``driver_node`` section of ``driver.yaml`` (``model``, ``limits``, ``workspace``, ``planner``, ``ik``,
 ``sequence``), exactly as grasp_node and driver_node would. The only sim-only inputs
 are the named files of :class:`CellFiles` (``sim.yaml``'s ``mka_sim_eval`` section and
@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from mka_grasp.calibration_check import TriangleLimits
+from mka_grasp.far_side_choice import FarSideChoiceConfig
 from mka_grasp.fit import FitConfig
 from mka_grasp.planner import GraspPlanner as KgtPlanner
 from mka_grasp.plausibility import PlausibilityLimits
@@ -63,6 +64,13 @@ def kgt_planner(files: CellFiles) -> KgtPlanner:
         limits=config_from_parameters(TriangleLimits, p, "hand_triangle"),
         contact_calibration_file=files.contact_calibration or p.get("contact_calibration_file", ""),
         plausibility=config_from_parameters(PlausibilityLimits, p, "plausibility"))
+
+
+def far_side_choice(files: CellFiles) -> FarSideChoiceConfig:
+    """grasp_node's ``far_side`` group from ``files.grasp``: whether KGT chooses between
+    each keypoint and its far-side point."""
+    return config_from_parameters(FarSideChoiceConfig, node_parameters(files.grasp, GRASP_NODE),
+                                  "far_side")
 
 
 def arm_planner(files: CellFiles) -> ArmPlanner:

@@ -1,7 +1,8 @@
 """One closed-loop grasp trial in the MuJoCo cell, from tool placement to the FGS/TPC score.
 
 place the tool (seeded) -> settle -> render RGB-D (when the keypoint source reads images)
--> keypoints -> KGT (:class:`mka_grasp.planner.GraspPlanner`) -> IK + chained Ruckig legs
+-> keypoints (with ``far_side.enabled`` in grasp.yaml, each the seen or its far-side point,
+as grasp_node chooses) -> KGT (:class:`mka_grasp.planner.GraspPlanner`) -> IK + chained Ruckig legs
 (:class:`mka_ur5_inspire.arm.planner.GraspPlanner`) -> the grasp sequence
 (:class:`mka_ur5_inspire.arm.grasp_sequence.GraspSequence`: open, pre-shape, approach,
 descend, close with the task's gesture, lift) on the ``mujoco`` backend -> hold, sampled
@@ -31,7 +32,7 @@ from mka_ur5_inspire.arm.ik import IkError
 from mka_ur5_inspire.arm.planner import GraspPlanner as ArmPlanner
 from mka_ur5_inspire.arm.trajectory_checks import TrajectoryRejected
 from .backend import MujocoBackend, MujocoBackendConfig
-from .cell_config import CellFiles, arm_planner, kgt_planner, sequence_config
+from .cell_config import CellFiles, arm_planner, far_side_choice, kgt_planner, sequence_config
 from .camera import RgbdRenderer
 from .grasp_metrics import (FgsConfig, HoldSample, contact_consistency,
                             functional_grasp_success)
@@ -147,6 +148,7 @@ class ClosedLoop:
         self.source, self.config = source, config
         self.tools = load_tools(config.scene.tools_file or None)
         self.kgt = kgt_planner(config.files)
+        self.far_side = far_side_choice(config.files)
         self.arm: ArmPlanner = arm_planner(config.files)
         self.sequence: SequenceConfig = sequence_config(config.files)
         self._scenes: dict[str, tuple[CellPhysics, RgbdRenderer | None]] = {}
@@ -250,11 +252,15 @@ class ClosedLoop:
             with self.arm_parked(physics):
                 rgb, depth = renderer.render(physics.data, sensor_rng(seed, trial))
         try:
-            points = self.source.keypoints(spec.name, rgb, depth, intrinsics, truth)
+            found = self.source.keypoints(spec.name, rgb, depth, intrinsics, truth)
         except (ValueError, RuntimeError) as error:
             return failed(f"perception: {error}")
+        points = found.points
         tpc = contact_consistency(points, truth, c.tpc_radius_m)
         try:
+            if self.far_side.enabled and found.far_side is not None:
+                points = self.kgt.choose_far_side(points, found.far_side, spec.name).points
+                tpc = contact_consistency(points, truth, c.tpc_radius_m)
             kgt = self.kgt.plan(points, BASE_FRAME, spec.name)
         except (KeypointError, GestureError, CalibrationError) as error:
             return failed(f"kgt: {error}", tpc=tpc)

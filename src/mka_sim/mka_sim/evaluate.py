@@ -25,6 +25,7 @@ from typing import Sequence
 
 from mka_msgs_py.config import resolve_config
 
+from .cell_config import far_side_choice
 from .closed_loop import ClosedLoop, load_closed_loop_config, pooled, summarise
 from .figure import write_summary_png
 from .keypoint_source import (CandidateOracleKeypoints, CheckpointKeypoints, KeypointSource,
@@ -139,6 +140,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     camera = config.scene.camera
     print(f"sensor: {camera.width}x{camera.height} px, depth noise {camera.depth_noise_at_1m * 1e3:g} mm "
           f"at 1 m (x z²), holes {camera.hole_fraction:.1%} (mka_sim_eval camera)")
+    far_side = far_side_choice(config.files).enabled
+    print("hidden contacts: " + ("per keypoint the seen or its far-side point, whichever fits "
+                                 "the contact triangle" if far_side else "keypoints as lifted")
+          + f" (grasp far_side.enabled {str(far_side).lower()})")
     results = []
     started = time.monotonic()
     try:
@@ -166,7 +171,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "trials": args.trials, "hold_s": config.fgs.hold_s,
                 "min_contact_force_n": config.min_contact_force_n,
                 "tpc_radius_m": config.tpc_radius_m, "wall_s": round(wall_s, 1),
-                "files": files, "camera": asdict(camera), "summary": summary, "pooled": overall,
+                "files": files, "camera": asdict(camera), "far_side": far_side,
+                "summary": summary, "pooled": overall,
                 "results": [r.to_dict() for r in results]}
     if args.output:
         output = Path(args.output)

@@ -3,7 +3,8 @@ pixels lifted from the frame, a CMKA checkpoint, or the best of that checkpoint'
 candidates.
 
 A source returns role-ordered ``(3, 3)`` keypoints in ``base_link`` (m) for one rendered
-frame. :class:`OracleKeypoints` returns the scene's ground-truth triangle (tests KGT,
+frame, with their far-side points where it reads the frame (as keypoint_node publishes
+them; :mod:`mka_perception.geometry.far_side`). :class:`OracleKeypoints` returns the scene's ground-truth triangle (tests KGT,
 planning and the hand without perception); :class:`PixelOracleKeypoints` projects that
 triangle into the frame, optionally moves the pixels by Gaussian noise, and lifts them as
 the predictor lifts its keypoints: what a perfect (or a ``noise_px``-accurate) 2-D
@@ -15,11 +16,22 @@ candidates, which separates the proposal stage from the selector.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 from mka_msgs_py.camera_info import Intrinsics
 from scipy.optimize import linear_sum_assignment
+
+
+@dataclass(frozen=True)
+class SourceKeypoints:
+    """``points``: ``(3, 3)`` keypoints, base frame, m (NaN rows without usable depth);
+    ``far_side``: their ``(3, 3)`` far-side points (NaN rows where none was estimated), or
+    ``None`` for a source that has none."""
+
+    points: np.ndarray
+    far_side: np.ndarray | None = None
 
 
 class KeypointSource(Protocol):
@@ -28,7 +40,7 @@ class KeypointSource(Protocol):
     needs_images: bool
 
     def keypoints(self, task: str, rgb: np.ndarray | None, depth_mm: np.ndarray | None,
-                  intrinsics: Intrinsics, ground_truth_base: np.ndarray) -> np.ndarray: ...
+                  intrinsics: Intrinsics, ground_truth_base: np.ndarray) -> SourceKeypoints: ...
 
 
 class OracleKeypoints:
@@ -36,8 +48,8 @@ class OracleKeypoints:
 
     needs_images = False
 
-    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
-        return np.array(ground_truth_base, dtype=float)
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> SourceKeypoints:
+        return SourceKeypoints(np.array(ground_truth_base, dtype=float))
 
 
 class PixelOracleKeypoints:
@@ -49,12 +61,14 @@ class PixelOracleKeypoints:
     depth object mask only, base frame), all from the shipped defaults
     (:class:`~mka_perception.pipeline.PredictorConfig`); ``calibration`` (a cell calibration
     file, empty = the predictor's) must place the camera the frame was rendered from. A
-    pixel without usable depth comes back NaN, as the predictor's would."""
+    pixel without usable depth comes back NaN, as the predictor's would. Far-side points
+    are estimated as the predictor estimates them (shipped defaults)."""
 
     needs_images = True
 
     def __init__(self, noise_px: float = 0.0, noise_seed: int = 0, calibration: str = "") -> None:
         from mka_msgs_py.calibration import load_calibration
+        from mka_perception.geometry.far_side import FarSideConfig, FarSideEstimator
         from mka_perception.geometry.lifting import KeypointLifter, LiftingConfig
         from mka_perception.masks.depth_masks import DepthMaskSource
         from mka_perception.pipeline import PredictorConfig
@@ -66,6 +80,7 @@ class PixelOracleKeypoints:
                                       load_calibration(calibration or config.calibration),
                                       config.output_frame, config.depth_on_object_only)
         self._masks = DepthMaskSource()
+        self._far_side = FarSideEstimator(FarSideConfig())
         self.noise_px = float(noise_px)
         self._rng = np.random.default_rng(noise_seed)
 
@@ -77,13 +92,16 @@ class PixelOracleKeypoints:
                                self._lifter.calibration, intrinsics)[1]
         return pixels + self._rng.normal(0.0, self.noise_px, pixels.shape) if self.noise_px else pixels
 
-    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> SourceKeypoints:
+        from mka_msgs_py.poses import transform_points
         from mka_perception.pipeline import depth_image_to_metres
 
         depth_m = depth_image_to_metres(depth_mm)
         mask = self._masks.object_mask(depth_m, intrinsics)
-        return self._lifter.lift(self.pixels(ground_truth_base, intrinsics), depth_m, intrinsics,
-                                 mask)[1]
+        pixels = self.pixels(ground_truth_base, intrinsics)
+        lifted, points = self._lifter.lift(pixels, depth_m, intrinsics, mask)
+        far = self._far_side.estimate(pixels, lifted, intrinsics, mask)
+        return SourceKeypoints(points, transform_points(self._lifter.output_from_camera, far))
 
 
 class CheckpointKeypoints:
@@ -101,31 +119,37 @@ class CheckpointKeypoints:
             config.calibration = calibration
         self._predictor = KeypointPredictor(config)
 
-    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
-        """Predicted points in the base frame (NaN rows where depth was invalid)."""
-        return np.asarray(self._predictor.predict(rgb, depth_mm, intrinsics, task).points, dtype=float)
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> SourceKeypoints:
+        """Predicted points and their far-side points in the base frame (NaN rows where
+        depth was invalid or no far side was estimated)."""
+        prediction = self._predictor.predict(rgb, depth_mm, intrinsics, task)
+        return SourceKeypoints(np.asarray(prediction.points, dtype=float),
+                               np.asarray(prediction.far_points, dtype=float))
 
 
 class CandidateOracleKeypoints(CheckpointKeypoints):
     """The checkpoint's own LMSC candidates of the frame, lifted like its keypoints (depth
     window, object pixels, base frame), one per role: the assignment of distinct candidates
     to roles with the least summed 3-D distance to the ground-truth keypoints (the
-    selector's hard assignment also never puts two roles on one candidate). A role left
-    without a candidate with valid depth comes back NaN."""
+    selector's hard assignment also never puts two roles on one candidate), with those
+    candidates' far-side points. A role left without a candidate with valid depth comes
+    back NaN."""
 
-    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> np.ndarray:
+    def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> SourceKeypoints:
         from mka_perception.pipeline import depth_image_to_metres
 
         prediction = self._predictor.predict(rgb, depth_mm, intrinsics, task)
         candidates = prediction.candidates
-        lifted, points = self._predictor.lift(candidates.pixels[candidates.valid],
-                                              depth_image_to_metres(depth_mm), intrinsics,
-                                              prediction.masks.regions.any(axis=0))
+        pixels = candidates.pixels[candidates.valid]
+        mask = prediction.masks.regions.any(axis=0)
+        lifted, points = self._predictor.lift(pixels, depth_image_to_metres(depth_mm),
+                                              intrinsics, mask)
+        far = self._predictor.far_side(pixels, lifted, intrinsics, mask)[1][lifted.valid]
         points = points[lifted.valid]                                               # (K, 3)
         truth = np.asarray(ground_truth_base, dtype=float)
-        chosen = np.full_like(truth, np.nan)
+        chosen, chosen_far = np.full_like(truth, np.nan), np.full_like(truth, np.nan)
         if len(points):
             distances = np.linalg.norm(truth[:, None] - points[None], axis=-1)     # (3, K)
             roles, picks = linear_sum_assignment(distances)
-            chosen[roles] = points[picks]
-        return chosen
+            chosen[roles], chosen_far[roles] = points[picks], far[picks]
+        return SourceKeypoints(chosen, chosen_far)
