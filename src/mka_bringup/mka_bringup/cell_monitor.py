@@ -6,12 +6,12 @@ reads back a :class:`TaskOutcome`. A task is over when a node reports a failure 
 when the driver planned without executing (disarmed or dry run), or when the driver's
 grasp sequence reaches a terminal phase.
 
-Every node's reports are read as structured status, never as log text. keypoint_node's
-and grasp_node's count only when their ``task`` key names this task (the sentence, or
-its normalised ``<affordance>_<tool>`` name); the level says failure or success, and the
-``time_*_s`` / ``rms_residual_m`` / ``far_side_roles`` keys carry the figures. The driver's: the ``request``
-key (:class:`~mka_ur5_inspire.arm.grasp_request.RequestState`) and the ``phase`` key
-(:class:`~mka_ur5_inspire.arm.grasp_sequence.Phase`) of the reports whose
+Every node's reports are read as structured status, never as log text. keypoint_node's and
+grasp_node's count only when their ``task`` key names this task (the sentence, or its
+normalised ``<affordance>_<tool>`` name); the level says failure or success, and the
+``time_*_s`` / ``rms_residual_m`` / ``far_side_roles`` keys carry the figures. The driver's:
+the ``request`` key (:class:`~mka_ur5_inspire.arm.grasp_request.RequestState`) and the
+``phase`` key (:class:`~mka_ur5_inspire.arm.grasp_sequence.Phase`) of the reports whose
 ``request_stamp_ns`` is this task's (the stamp of its wrist pose), so a report about an
 earlier task, or one republished while idle, never decides this one.
 

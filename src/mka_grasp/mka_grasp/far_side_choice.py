@@ -21,7 +21,7 @@ import numpy as np
 from mka_msgs_py.contract import KEYPOINT_ROLES, KEYPOINTS_WITH_FAR_SIDE_TOPIC
 
 from .errors import KeypointError
-from .triangle import MAX_COORDINATE_M, as_triangle
+from .triangle import MAX_COORDINATE_M, as_triangle, side_lengths
 
 SAME_POINT_M = 1e-9
 
@@ -52,12 +52,6 @@ class SideChoice:
         return tuple(role for role, far in zip(KEYPOINT_ROLES, self.from_far_side) if far)
 
 
-def side_lengths(points: np.ndarray) -> np.ndarray:
-    """``(..., 3)`` lengths (m) of the sides K0K1, K1K2, K0K2 of ``(..., 3, 3)`` triangles."""
-    points = np.asarray(points, dtype=float)
-    return np.linalg.norm(points[..., [0, 1, 0], :] - points[..., [1, 2, 2], :], axis=-1)
-
-
 def choose_sides(keypoints: np.ndarray, far_side: np.ndarray,
                  contact_triangle: np.ndarray) -> SideChoice:
     """The combination of ``keypoints`` and ``far_side`` points (both ``(3, 3)``, one frame,
@@ -83,7 +77,8 @@ def choose_sides(keypoints: np.ndarray, far_side: np.ndarray,
     options = [(False, True) if alternative else (False,) for alternative in distinct]
     combinations = np.array(list(itertools.product(*options)))          # (C, 3), seen first
     candidates = np.where(combinations[..., None], far[None], near[None])   # (C, 3, 3)
-    errors = ((side_lengths(candidates) - side_lengths(contact_triangle)) ** 2).sum(axis=1)
+    target = np.array(side_lengths(np.asarray(contact_triangle, dtype=float)))
+    errors = np.array([((np.array(side_lengths(c)) - target) ** 2).sum() for c in candidates])
     best = int(np.argmin(errors))                                       # first of a tie
     return SideChoice(candidates[best].copy(), tuple(bool(f) for f in combinations[best]),
                       float(np.sqrt(errors[best] / 3.0)))

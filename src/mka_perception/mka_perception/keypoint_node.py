@@ -3,8 +3,8 @@
 Subscribes colour, aligned depth and camera_info (RealSense topics, reliable QoS) and keeps
 the last ``buffer_duration_s`` of each stream for pairing by stamp (the freshest complete
 pair is used; no backlog is ever processed). Frames with an invalid stamp, or stamped more
-than ``max_future_stamp_s`` ahead of the node clock, are dropped. Each ``/mka/task``
-message (or, with ``continuous``, each new pair at most ``max_rate_hz``) runs
+than ``max_future_stamp_s`` ahead of the node clock, are dropped. Each ``/mka/task`` message
+(or, with ``continuous``, each new pair at most ``max_rate_hz``) runs
 :class:`~mka_perception.pipeline.KeypointPredictor` on the freshest pair; a task that
 arrives before a complete fresh pair waits for one up to ``task_timeout_s``. CameraInfo is
 checked against ``camera_info.*`` limits and the keypoints against the ``working_volume.*``
@@ -12,9 +12,10 @@ box (robot base frame). Results: ``/mka/keypoints`` (PoseArray, roles in contrac
 header = colour stamp + output frame), with ``far_side.enabled`` the same keypoints followed
 by their far-side points on ``/mka/keypoints/with_far_side`` (6 poses, same header), a debug
 overlay, markers and ``/diagnostics`` with per-stage timings and the roles that have a
-far-side point (``far_side_estimated``); every status also carries ``newest_pair_stamp_ns``, the colour stamp
-(integer ns) of the newest complete pair a task would use now, so a supervisor can tell
-which frames the node holds before it sends a task. Any failure is a diagnostic and no keypoints; the node keeps running.
+far-side point (``far_side_estimated``); every status also carries ``newest_pair_stamp_ns``, the
+colour stamp (integer ns) of the newest complete pair a task would use now, so a supervisor
+can tell which frames the node holds before it sends a task. Any failure is a diagnostic and
+no keypoints; the node keeps running.
 """
 from __future__ import annotations
 

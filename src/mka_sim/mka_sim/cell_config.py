@@ -1,12 +1,12 @@
 """The configuration a simulated trial runs with: the shipped files of a real cell.
 
 KGT reads the ``grasp_node`` section of ``grasp.yaml`` (calibration and gesture files,
-``far_side``, ``fit``, ``plausibility``, ``approach``, ``hand_triangle``) and the arm reads the
-``driver_node`` section of ``driver.yaml`` (``model``, ``limits``, ``workspace``, ``planner``, ``ik``,
-``sequence``), exactly as grasp_node and driver_node would. The only sim-only inputs
-are the named files of :class:`CellFiles` (``sim.yaml``'s ``mka_sim_eval`` section and
-the contact calibration the sim measured, ``sim_contact_calibration.yaml``), and every
-report prints them (:meth:`CellFiles.resolved`).
+``far_side``, ``fit``, ``plausibility``, ``approach``, ``hand_triangle``) and the arm reads
+the ``driver_node`` section of ``driver.yaml`` (``model``, ``limits``, ``workspace``,
+``planner``, ``ik``, ``sequence``), exactly as grasp_node and driver_node would. The only
+sim-only inputs are the named files of :class:`CellFiles` (``sim.yaml``'s ``mka_sim_eval``
+section and the contact calibration the sim measured, ``sim_contact_calibration.yaml``), and
+every report prints them (:meth:`CellFiles.resolved`).
 """
 from __future__ import annotations
 

@@ -2,8 +2,8 @@
 
 place the tool (seeded) -> settle -> render RGB-D (when the keypoint source reads images)
 -> keypoints (with ``far_side.enabled`` in grasp.yaml, each the seen or its far-side point,
-as grasp_node chooses) -> KGT (:class:`mka_grasp.planner.GraspPlanner`) -> IK + chained Ruckig legs
-(:class:`mka_ur5_inspire.arm.planner.GraspPlanner`) -> the grasp sequence
+as grasp_node chooses) -> KGT (:class:`mka_grasp.planner.GraspPlanner`) -> IK + chained
+Ruckig legs (:class:`mka_ur5_inspire.arm.planner.GraspPlanner`) -> the grasp sequence
 (:class:`mka_ur5_inspire.arm.grasp_sequence.GraspSequence`: open, pre-shape, approach,
 descend, close with the task's gesture, lift) on the ``mujoco`` backend -> hold, sampled
 -> :func:`~.grasp_metrics.functional_grasp_success` and

@@ -3,13 +3,14 @@ pixels lifted from the frame, a CMKA checkpoint, or the best of that checkpoint'
 candidates.
 
 A source returns role-ordered ``(3, 3)`` keypoints in ``base_link`` (m) for one rendered
-frame, with their far-side points where it reads the frame (as keypoint_node publishes
-them; :mod:`mka_perception.geometry.far_side`). :class:`OracleKeypoints` returns the scene's ground-truth triangle (tests KGT,
-planning and the hand without perception); :class:`PixelOracleKeypoints` projects that
-triangle into the frame, optionally moves the pixels by Gaussian noise, and lifts them as
-the predictor lifts its keypoints: what a perfect (or a ``noise_px``-accurate) 2-D
-keypoint predictor would give from this camera; :class:`CheckpointKeypoints` runs
-``mka_perception``'s :class:`~mka_perception.pipeline.KeypointPredictor` on the RGB-D frame;
+frame, with their far-side points where it reads the frame (as keypoint_node publishes them;
+:mod:`mka_perception.geometry.far_side`). :class:`OracleKeypoints` returns the scene's
+ground-truth triangle (tests KGT, planning and the hand without perception);
+:class:`PixelOracleKeypoints` projects that triangle into the frame, optionally moves the
+pixels by Gaussian noise, and lifts them as the predictor lifts its keypoints: what a
+perfect (or a ``noise_px``-accurate) 2-D keypoint predictor would give from this camera;
+:class:`CheckpointKeypoints` runs ``mka_perception``'s
+:class:`~mka_perception.pipeline.KeypointPredictor` on the RGB-D frame;
 :class:`CandidateOracleKeypoints` runs the same request but gives each role the LMSC
 candidate nearest its ground truth: what a perfect selector would reach with these
 candidates, which separates the proposal stage from the selector.
