@@ -120,7 +120,7 @@ def test_rviz_config_shows_the_cell_topics():
     topics = {d["Topic"]["Value"] for d in manager["Displays"] if "Topic" in d}
     assert topics == {contract.MARKERS_TOPIC, contract.GRASP_MARKERS_TOPIC,
                       contract.WRIST_POSE_TOPIC, contract.PREGRASP_POSE_TOPIC,
-                      contract.KEYPOINTS_DEBUG_TOPIC}
+                      contract.KEYPOINTS_DEBUG_TOPIC, contract.KEYPOINTS_WITH_FAR_SIDE_TOPIC}
 
 
 def test_launch_file_with_the_real_launch_library():
