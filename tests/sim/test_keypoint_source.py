@@ -53,6 +53,17 @@ def test_each_role_gets_the_candidate_nearest_its_ground_truth(oracle, frame):
         np.testing.assert_allclose(np.cross(far - near, ray), 0.0, atol=1e-9)
 
 
+def test_a_hidden_contact_picks_the_candidate_whose_far_side_it_is(oracle, frame):
+    found = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics,
+                             lifted_candidates(oracle, frame)[:3])
+    has_far = np.isfinite(found.far_side).all(axis=1)
+    assert has_far.any()
+    truth = np.where(has_far[:, None], found.far_side, found.points)   # behind where seen
+    again = oracle.keypoints("Press Drill", frame.rgb, frame.depth_m, frame.intrinsics, truth)
+    np.testing.assert_array_equal(again.points, found.points)
+    np.testing.assert_array_equal(again.far_side[has_far], truth[has_far])
+
+
 def test_two_roles_never_share_a_candidate(oracle, frame):
     candidates = lifted_candidates(oracle, frame)
     truth = np.repeat(candidates[:1], 3, axis=0)                     # all nearest one candidate

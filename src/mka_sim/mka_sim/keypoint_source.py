@@ -130,11 +130,13 @@ class CheckpointKeypoints:
 
 class CandidateOracleKeypoints(CheckpointKeypoints):
     """The checkpoint's own LMSC candidates of the frame, lifted like its keypoints (depth
-    window, object pixels, base frame), one per role: the assignment of distinct candidates
-    to roles with the least summed 3-D distance to the ground-truth keypoints (the
-    selector's hard assignment also never puts two roles on one candidate), with those
-    candidates' far-side points. A role left without a candidate with valid depth comes
-    back NaN."""
+    window, object pixels, base frame), with their far-side points, one candidate per role:
+    the assignment of distinct candidates to roles with the least summed 3-D distance from
+    the ground-truth keypoints to the candidate's seen point or its far-side point,
+    whichever is nearer (the selector's hard assignment also never puts two roles on one
+    candidate). A perfect selector picks the pixel; which of its two points the grasp
+    uses stays the far-side choice's. A role left without a candidate with valid depth
+    comes back NaN."""
 
     def keypoints(self, task, rgb, depth_mm, intrinsics, ground_truth_base) -> SourceKeypoints:
         from mka_perception.pipeline import depth_image_to_metres
@@ -150,7 +152,8 @@ class CandidateOracleKeypoints(CheckpointKeypoints):
         truth = np.asarray(ground_truth_base, dtype=float)
         chosen, chosen_far = np.full_like(truth, np.nan), np.full_like(truth, np.nan)
         if len(points):
-            distances = np.linalg.norm(truth[:, None] - points[None], axis=-1)     # (3, K)
+            distances = np.fmin(np.linalg.norm(truth[:, None] - points[None], axis=-1),
+                                np.linalg.norm(truth[:, None] - far[None], axis=-1))  # (3, K)
             roles, picks = linear_sum_assignment(distances)
             chosen[roles], chosen_far[roles] = points[picks], far[picks]
         return SourceKeypoints(chosen, chosen_far)
