@@ -46,13 +46,10 @@ def kgt_planner():
 
 
 def planned_points(kgt, keypoints: np.ndarray, far_side: np.ndarray, task: str) -> np.ndarray:
-    """The points grasp_node plans from: its choice between each keypoint and its far-side
-    point when the shipped grasp.yaml has ``far_side.enabled``, else the keypoints."""
-    from mka_sim.cell_config import CellFiles, far_side_choice
+    """The points grasp_node plans from, with the shipped grasp.yaml's ``far_side`` group."""
+    from mka_sim.cell_config import CellFiles, far_side_choice, points_to_plan
 
-    if far_side_choice(CellFiles()).enabled:
-        return kgt.choose_far_side(keypoints, far_side, task).points
-    return keypoints
+    return points_to_plan(kgt, far_side_choice(CellFiles()), keypoints, far_side, task)
 
 
 def arm_planner():

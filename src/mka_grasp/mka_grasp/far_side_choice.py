@@ -21,7 +21,7 @@ import numpy as np
 from mka_msgs_py.contract import KEYPOINT_ROLES, KEYPOINTS_WITH_FAR_SIDE_TOPIC
 
 from .errors import KeypointError
-from .triangle import MAX_COORDINATE_M, as_triangle, side_lengths
+from .triangle import as_triangle, check_in_range, side_lengths
 
 SAME_POINT_M = 1e-9
 
@@ -59,20 +59,14 @@ def choose_sides(keypoints: np.ndarray, far_side: np.ndarray,
     far-side row that is not finite means none was estimated.
     :class:`~mka_grasp.errors.KeypointError` for keypoints that are not a finite
     ``(3, 3)`` array, far-side points of another shape, or a coordinate of either beyond
-    ``MAX_COORDINATE_M``."""
+    ``triangle.MAX_COORDINATE_M``."""
     near = as_triangle(keypoints)
     far = np.asarray(far_side, dtype=float)
     if far.shape != near.shape:
         raise KeypointError(KeypointError.WRONG_SHAPE,
                             f"far-side points must have shape {near.shape}, got {far.shape}")
     distinct = np.isfinite(far).all(axis=1)
-    too_far = distinct & (np.abs(np.where(np.isfinite(far), far, 0.0)).max(axis=1)
-                          > MAX_COORDINATE_M)
-    if too_far.any():
-        bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(too_far)]
-        raise KeypointError(KeypointError.OUT_OF_RANGE,
-                            f"far-side points of {bad} have coordinates beyond "
-                            f"{MAX_COORDINATE_M:g} m")
+    check_in_range(np.where(distinct[:, None], far, 0.0), "far-side points of")
     distinct[distinct] = np.linalg.norm(far[distinct] - near[distinct], axis=1) > SAME_POINT_M
     options = [(False, True) if alternative else (False,) for alternative in distinct]
     combinations = np.array(list(itertools.product(*options)))          # (C, 3), seen first

@@ -52,12 +52,19 @@ def as_triangle(points: np.ndarray) -> np.ndarray:
     if not np.isfinite(points).all():
         bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(~np.isfinite(points).all(axis=1))]
         raise KeypointError(KeypointError.NON_FINITE, f"keypoints {bad} are not finite")
+    check_in_range(points)
+    return points
+
+
+def check_in_range(points: np.ndarray, what: str = "keypoints") -> None:
+    """:class:`KeypointError` (``out_of_range``) naming the roles of the finite ``(3, 3)``
+    ``points`` that have a coordinate beyond ``MAX_COORDINATE_M``; ``what`` names them in
+    the message."""
     too_far = np.abs(points).max(axis=1) > MAX_COORDINATE_M
     if too_far.any():
         bad = [KEYPOINT_ROLES[i] for i in np.flatnonzero(too_far)]
         raise KeypointError(KeypointError.OUT_OF_RANGE,
-                            f"keypoints {bad} have coordinates beyond {MAX_COORDINATE_M:g} m")
-    return points
+                            f"{what} {bad} have coordinates beyond {MAX_COORDINATE_M:g} m")
 
 
 def side_lengths(points: np.ndarray) -> tuple[float, float, float]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numpy as np
 from mka_grasp.calibration_check import TriangleLimits
 from mka_grasp.far_side_choice import FarSideChoiceConfig
 from mka_grasp.fit import FitConfig
@@ -71,6 +72,16 @@ def far_side_choice(files: CellFiles) -> FarSideChoiceConfig:
     each keypoint and its far-side point."""
     return config_from_parameters(FarSideChoiceConfig, node_parameters(files.grasp, GRASP_NODE),
                                   "far_side")
+
+
+def points_to_plan(kgt: KgtPlanner, choice: FarSideChoiceConfig, keypoints: np.ndarray,
+                   far_side: np.ndarray | None, task: str) -> np.ndarray:
+    """The ``(3, 3)`` points grasp_node plans from: with ``choice.enabled`` and far-side
+    points given, its choice between each keypoint and its far-side point
+    (:meth:`~mka_grasp.planner.GraspPlanner.choose_far_side`); otherwise the keypoints."""
+    if choice.enabled and far_side is not None:
+        return kgt.choose_far_side(keypoints, far_side, task).points
+    return keypoints
 
 
 def arm_planner(files: CellFiles) -> ArmPlanner:

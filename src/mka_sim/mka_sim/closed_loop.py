@@ -32,7 +32,8 @@ from mka_ur5_inspire.arm.ik import IkError
 from mka_ur5_inspire.arm.planner import GraspPlanner as ArmPlanner
 from mka_ur5_inspire.arm.trajectory_checks import TrajectoryRejected
 from .backend import MujocoBackend, MujocoBackendConfig
-from .cell_config import CellFiles, arm_planner, far_side_choice, kgt_planner, sequence_config
+from .cell_config import (CellFiles, arm_planner, far_side_choice, kgt_planner, points_to_plan,
+                          sequence_config)
 from .camera import RgbdRenderer
 from .grasp_metrics import (FgsConfig, HoldSample, contact_consistency,
                             functional_grasp_success)
@@ -258,9 +259,8 @@ class ClosedLoop:
         points = found.points
         tpc = contact_consistency(points, truth, c.tpc_radius_m)
         try:
-            if self.far_side.enabled and found.far_side is not None:
-                points = self.kgt.choose_far_side(points, found.far_side, spec.name).points
-                tpc = contact_consistency(points, truth, c.tpc_radius_m)
+            points = points_to_plan(self.kgt, self.far_side, points, found.far_side, spec.name)
+            tpc = contact_consistency(points, truth, c.tpc_radius_m)
             kgt = self.kgt.plan(points, BASE_FRAME, spec.name)
         except (KeypointError, GestureError, CalibrationError) as error:
             return failed(f"kgt: {error}", tpc=tpc)
