@@ -80,6 +80,8 @@ def test_the_checkpoint_source_returns_its_selected_keypoints_among_the_candidat
     prediction = source._predictor.predict(frame.rgb, frame.depth_m, frame.intrinsics,
                                            "press drill")
     np.testing.assert_array_equal(found.far_side, prediction.far_points)
+    np.testing.assert_array_equal(prediction.has_far_side,
+                                  np.isfinite(prediction.far_points).all(axis=1))
     candidates = lifted_candidates(source, frame)
     assert points.shape == (3, 3)
     for point in points[np.isfinite(points).all(axis=1)]:

@@ -254,7 +254,7 @@ class KeypointNode(Node):
             depth = image_to_numpy(pair.depth.msg)
             intrinsics = intrinsics_from_camera_info(pair.info.msg, self.camera_info_limits)
             prediction = self.predictor.predict(rgb, depth, intrinsics, task).require_valid()
-            estimated = np.isfinite(prediction.far_points_camera).all(axis=1)
+            estimated = prediction.has_far_side
             self.working_volume.check(
                 transform_points(self.predictor.calibration.base_from_camera,
                                  np.vstack([prediction.points_camera,
@@ -284,8 +284,7 @@ class KeypointNode(Node):
                                                                     prediction.scores)})
         values["task"] = prediction.task.name
         values["far_side_estimated"] = ", ".join(
-            role for role, ok in zip(prediction.roles,
-                                     np.isfinite(prediction.far_points).all(axis=1)) if ok)
+            role for role, ok in zip(prediction.roles, prediction.has_far_side) if ok)
         self.diagnostics.report(OK, f"{prediction.task.name}: keypoints published in "
                                     f"{prediction.timings_s['total']:.3f} s", values)
 

@@ -104,6 +104,11 @@ class Prediction:
     def ok(self) -> bool:
         return bool(self.valid.all())
 
+    @property
+    def has_far_side(self) -> np.ndarray:
+        """``(3,)`` whether each keypoint has a far-side point."""
+        return np.isfinite(self.far_points_camera).all(axis=1)
+
     def require_valid(self) -> "Prediction":
         """``self``, or :class:`InvalidDepthError` naming each invalid keypoint's reason."""
         if not self.ok:
