@@ -51,7 +51,8 @@ keypoint_node:
     depth_masks:
       num_regions: 3                # S: must equal the checkpoint's candidates.num_regions
       stride: 4
-      ransac_iterations: 150
+      ransac_iterations: 150        # at most; fewer once ransac_confidence is reached
+      ransac_confidence: 0.999      # adaptive stop for the best inlier fraction so far; 1 = all
       plane_threshold_m: 0.008
       min_height_m: 0.012
       max_height_m: 0.4

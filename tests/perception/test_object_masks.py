@@ -141,6 +141,65 @@ def test_batched_ransac_scoring_keeps_the_hypothesis_scored_one_at_a_time(block)
     assert normal32.dtype == np.float64 and abs(offset32 - expected32[1]) < 1e-6
 
 
+class CountingRng:
+    """A numpy Generator that counts the hypotheses drawn from it (one ``choice`` each)."""
+
+    def __init__(self, seed):
+        self.rng, self.draws = np.random.default_rng(seed), 0
+
+    def choice(self, *args, **kwargs):
+        self.draws += 1
+        return self.rng.choice(*args, **kwargs)
+
+
+def table_with_clutter(inliers, outliers, seed=4):
+    rng = np.random.default_rng(seed)
+    table = np.column_stack([rng.uniform(-0.3, 0.3, (2, inliers)).T,
+                             0.7 + rng.normal(0, 0.002, inliers)])
+    return np.vstack([table, rng.uniform((-0.3, -0.3, 0.4), (0.3, 0.3, 0.7), (outliers, 3))])
+
+
+def test_hypotheses_needed_is_the_adaptive_ransac_bound():
+    from mka_perception.masks.depth_masks import hypotheses_needed
+    # 50 % inliers, 3-point samples, 99 %: log(0.01) / log(1 - 0.125) = 34.5
+    assert hypotheses_needed(0.5, 0.99) == pytest.approx(34.4875, abs=1e-4)
+    assert hypotheses_needed(0.9, 0.999) < hypotheses_needed(0.6, 0.999) < hypotheses_needed(0.3, 0.999)
+    assert hypotheses_needed(0.5, 1.0) == float("inf")
+    assert hypotheses_needed(0.0, 0.999) == float("inf")
+    assert hypotheses_needed(1.0, 0.999) == 1.0
+
+
+def test_ransac_stops_once_confident_and_keeps_the_hypothesis_of_the_scored_ones():
+    from mka_perception.masks.depth_masks import fit_plane_ransac, hypotheses_needed
+    points = table_with_clutter(1800, 200)                    # 90 % inliers: one block is enough
+    rng = CountingRng(0)
+    normal, offset = fit_plane_ransac(points, 0.008, 150, rng, block=8, confidence=0.999)
+    assert hypotheses_needed(0.9, 0.999) < 8 and rng.draws == 8
+    expected = one_at_a_time_ransac(points, 0.008, 8, np.random.default_rng(0))
+    np.testing.assert_array_equal(normal, expected[0])
+    assert offset == expected[1] and abs(normal[2]) > 0.999 and offset == pytest.approx(0.7, abs=1e-3)
+    everything = CountingRng(0)
+    fit_plane_ransac(points, 0.008, 150, everything, block=8, confidence=1.0)
+    assert everything.draws == 150
+
+
+def test_ransac_draws_more_hypotheses_when_the_plane_holds_fewer_points():
+    from mka_perception.masks.depth_masks import fit_plane_ransac
+    few, many = CountingRng(0), CountingRng(0)
+    fit_plane_ransac(table_with_clutter(1800, 200), 0.008, 150, many, confidence=0.999)
+    normal, offset = fit_plane_ransac(table_with_clutter(600, 1400), 0.008, 150, few,
+                                      confidence=0.999)
+    assert many.draws < few.draws <= 150
+    assert abs(normal[2]) > 0.999 and offset == pytest.approx(0.7, abs=1e-3)
+
+
+@pytest.mark.parametrize("confidence", [0.0, -0.5, 1.5])
+def test_ransac_confidence_outside_its_range_is_refused(confidence):
+    from mka_perception.masks.depth_masks import DepthMaskConfig, DepthMaskSource
+    with pytest.raises(ValueError, match="ransac_confidence"):
+        DepthMaskSource(DepthMaskConfig(ransac_confidence=confidence))
+
+
 def test_refined_plane_is_the_least_squares_plane_with_the_camera_on_its_positive_side():
     from mka_perception.masks.depth_masks import refine_plane
     rng = np.random.default_rng(3)

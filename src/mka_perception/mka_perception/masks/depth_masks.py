@@ -1,7 +1,9 @@
 """Object masks from aligned depth alone: RANSAC support plane, blobs above it, one object.
 
 1. Back-project valid depth (every ``stride``-th pixel) and fit the dominant plane with
-   RANSAC (``plane_threshold_m`` inlier distance), refined by least squares on its inliers. The height above it is computed per pixel from the
+   RANSAC (``plane_threshold_m`` inlier distance; at most ``ransac_iterations`` hypotheses,
+   fewer once ``ransac_confidence`` is reached for the best inlier fraction found), refined
+   by least squares on its inliers. The height above it is computed per pixel from the
    camera rays, without building a full point cloud.
 2. Pixels whose points lie between ``min_height_m`` and ``max_height_m`` on the camera
    side of the plane are object candidates; opening/closing (``*_kernel_px``) cleans them.
@@ -12,6 +14,7 @@
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -32,6 +35,7 @@ class DepthMaskConfig:
     num_regions: int = 3
     stride: int = 4
     ransac_iterations: int = 150
+    ransac_confidence: float = 0.999
     plane_threshold_m: float = 0.008
     min_height_m: float = 0.012
     max_height_m: float = 0.4
@@ -49,6 +53,9 @@ class DepthMaskConfig:
             raise ValueError(f"depth mask selection {self.selection!r} is not one of {SELECTIONS}")
         if self.num_regions < 1 or self.stride < 1 or self.ransac_iterations < 1:
             raise ValueError("num_regions, stride and ransac_iterations must be >= 1")
+        if not 0.0 < self.ransac_confidence <= 1.0:
+            raise ValueError(f"ransac_confidence must be in (0, 1], got {self.ransac_confidence} "
+                             "(1 scores all ransac_iterations hypotheses)")
 
 
 def pixel_rays(intrinsics: Intrinsics, height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -71,42 +78,67 @@ def refine_plane(inliers: np.ndarray) -> tuple[np.ndarray, float]:
     return (normal, offset) if offset > 0 else (-normal, -offset)
 
 
+def hypotheses_needed(inlier_ratio: float, confidence: float, sample_size: int = 3) -> float:
+    """Hypotheses after which, with probability ``confidence``, at least one was drawn from
+    inliers alone when a fraction ``inlier_ratio`` of the points are inliers:
+    ``log(1 - confidence) / log(1 - inlier_ratio ** sample_size)`` (the adaptive stop of
+    Hartley & Zisserman, Multiple View Geometry, 2nd ed., Sec. 4.7.1); ``inf`` for
+    ``confidence`` 1 or no inliers, 1 when every point is an inlier."""
+    all_inliers = inlier_ratio ** sample_size
+    if confidence >= 1.0 or all_inliers <= 0.0:
+        return math.inf
+    if all_inliers >= 1.0:
+        return 1.0
+    return math.log(1.0 - confidence) / math.log(1.0 - all_inliers)
+
+
 def fit_plane_ransac(points: np.ndarray, threshold: float, iterations: int,
-                     rng: np.random.Generator, block: int = 8) -> tuple[np.ndarray, float]:
+                     rng: np.random.Generator, block: int = 8,
+                     confidence: float = 1.0) -> tuple[np.ndarray, float]:
     """Plane ``n . p + d = 0`` (unit ``n``, ``d > 0``: camera on the positive side).
 
-    ``iterations`` hypotheses, each through 3 distinct points drawn in turn from ``rng``;
-    the first one with the most points closer than ``threshold`` wins and is refined by
-    least squares (:func:`refine_plane`) on its inliers. Hypotheses are scored in the
-    points' dtype (float32 points: half the memory traffic), ``block`` hypotheses at a
-    time as one ``(block, P)`` residual matrix, which stays in the CPU cache (the counts
-    are those of one hypothesis at a time).
+    Hypotheses are planes through 3 distinct points drawn in turn from ``rng``, scored
+    ``block`` at a time as one ``(block, P)`` residual matrix in the points' dtype (float32
+    points: half the memory traffic; the block stays in the CPU cache). After each block
+    the best inlier fraction so far gives :func:`hypotheses_needed` for ``confidence``;
+    drawing stops once that many (or ``iterations``) were scored, so ``confidence`` 1
+    scores all ``iterations``. The first hypothesis with the most points closer than
+    ``threshold`` wins (the counts are those of one hypothesis at a time) and is refined
+    by least squares (:func:`refine_plane`) on its inliers.
     """
     if len(points) < 3:
         raise NoObjectError(f"only {len(points)} valid depth points: cannot fit the support plane")
-    samples = points[np.array([rng.choice(len(points), 3, replace=False)
-                               for _ in range(iterations)])]          # (iterations, 3, 3)
-    normals = np.cross(samples[:, 1] - samples[:, 0], samples[:, 2] - samples[:, 0])
-    norms = np.linalg.norm(normals, axis=1)
-    usable = norms >= 1e-12
-    if not usable.any():
-        raise NoObjectError("RANSAC found no support plane (degenerate depth)")
-    normals, samples = normals[usable] / norms[usable, None], samples[usable]
-    offsets = np.einsum("ij,ij->i", normals, samples[:, 0])
     columns = np.ascontiguousarray(points.T)                           # (3, P)
-    counts = np.empty(len(normals), dtype=np.int64)
-    residuals = np.empty((min(block, len(normals)), len(points)), dtype=points.dtype)
+    residuals = np.empty((min(block, iterations), len(points)), dtype=points.dtype)
     inside = np.empty(residuals.shape, dtype=bool)
-    for first in range(0, len(normals), block):
-        rows = slice(first, first + block)
-        residual, near = residuals[:len(normals[rows])], inside[:len(normals[rows])]
-        np.matmul(normals[rows], columns, out=residual)
-        residual -= offsets[rows, None]
+    best_count, best = -1, None
+    scored, needed = 0, float(iterations)
+    while scored < min(iterations, needed):
+        size = min(block, iterations - scored)
+        samples = points[np.array([rng.choice(len(points), 3, replace=False)
+                                   for _ in range(size)])]           # (size, 3, 3)
+        scored += size
+        normals = np.cross(samples[:, 1] - samples[:, 0], samples[:, 2] - samples[:, 0])
+        norms = np.linalg.norm(normals, axis=1)
+        usable = norms >= 1e-12
+        if not usable.any():
+            continue
+        normals, samples = normals[usable] / norms[usable, None], samples[usable]
+        offsets = np.einsum("ij,ij->i", normals, samples[:, 0])
+        residual, near = residuals[:len(normals)], inside[:len(normals)]
+        np.matmul(normals, columns, out=residual)
+        residual -= offsets[:, None]
         np.abs(residual, out=residual)
         np.less(residual, threshold, out=near)
-        counts[rows] = [np.count_nonzero(row) for row in near]   # 1-D counts are SIMD
-    best = int(np.argmax(counts))
-    return refine_plane(points[np.abs(points @ normals[best] - offsets[best]) < threshold])
+        counts = [np.count_nonzero(row) for row in near]             # 1-D counts are SIMD
+        winner = int(np.argmax(counts))
+        if counts[winner] > best_count:
+            best_count, best = counts[winner], (normals[winner], offsets[winner])
+            needed = hypotheses_needed(best_count / len(points), confidence)
+    if best is None:
+        raise NoObjectError("RANSAC found no support plane (degenerate depth)")
+    normal, offset = best
+    return refine_plane(points[np.abs(points @ normal - offset) < threshold])
 
 
 class DepthMaskSource:
@@ -120,6 +152,12 @@ class DepthMaskSource:
 
     def object_mask(self, depth_m: np.ndarray, intrinsics: Intrinsics) -> np.ndarray:
         """The selected object's ``(H, W)`` mask; raises :class:`NoObjectError` with a reason."""
+        return self._object(depth_m, intrinsics)[0]
+
+    def _object(self, depth_m: np.ndarray, intrinsics: Intrinsics
+                ) -> tuple[np.ndarray, tuple[slice, slice]]:
+        """The object's mask and its bounding box as ``(rows, columns)`` slices (from the
+        connected components' stats, so later passes need not scan the whole frame)."""
         c = self.config
         ray_x, ray_y = pixel_rays(intrinsics, *depth_m.shape)
         with np.errstate(invalid="ignore"):
@@ -129,7 +167,8 @@ class DepthMaskSource:
         sampled = np.stack([coarse * ray_x[None, ::step], coarse * ray_y[::step, None], coarse],
                            axis=-1)[coarse_usable]
         normal, offset = fit_plane_ransac(sampled, c.plane_threshold_m, c.ransac_iterations,
-                                          np.random.default_rng(c.seed))
+                                          np.random.default_rng(c.seed),
+                                          confidence=c.ransac_confidence)
         n_x, n_y, n_z = normal.astype(depth_m.dtype)                      # float32 depth: float32
         height = n_x * ray_x[None, :] + n_y * ray_y[:, None]   # height > 0 on the camera side,
         height += n_z                                           # computed in place
@@ -154,12 +193,18 @@ class DepthMaskSource:
             best = min(blobs, key=lambda label: np.linalg.norm(centroids[label] - centre))
         else:
             best = min(blobs, key=lambda label: float(np.nanmedian(depth_m[labels == label])))
-        return labels == best
+        left, top, box_width, box_height = (int(v) for v in stats[best, :4])
+        box = (slice(top, top + box_height), slice(left, left + box_width))
+        mask = np.zeros(labels.shape, dtype=bool)
+        np.equal(labels[box], best, out=mask[box])
+        return mask, box
 
     def masks(self, rgb: np.ndarray, depth_m: np.ndarray, intrinsics: Intrinsics) -> ObjectMasks:
         intrinsics.check_image_size(depth_m.shape[1], depth_m.shape[0])
-        mask = self.object_mask(depth_m, intrinsics)
-        rows, cols = np.nonzero(mask)
+        mask, (box_rows, box_cols) = self._object(depth_m, intrinsics)
+        rows, cols = np.nonzero(mask[box_rows, box_cols])   # row-major, as over the frame
+        rows += box_rows.start
+        cols += box_cols.start
         centroid = np.array([cols.mean(), rows.mean()])
         nearest = np.argmin((cols - centroid[0]) ** 2 + (rows - centroid[1]) ** 2)
         return ObjectMasks(mask, split_along_principal_axis(mask, self.config.num_regions,
