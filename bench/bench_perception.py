@@ -5,7 +5,10 @@ crop, preprocessing, backbone, HFF, LMSC candidates, selection, depth lifting). 
 is the backbone forward alone on the same preprocessed input, timed in the same loop
 (alternating), so the ratio holds on a loaded machine. Every timed request gets a new
 frame (the depth shifted by a few micrometres) so the mask reuse for a frame already seen
-never hits; that case is timed separately (``same_frame_request_s``). ``--continuous-s``
+never hits; that case is timed separately (``same_frame_request_s``). The non-backbone share
+is given both ways: ``1 - floor / request`` and, per request, the stages other than its own
+backbone forward (``stage_non_backbone_fraction``, median over requests), which does not
+move when the host's speed drifts between the floor's loop and the request's. ``--continuous-s``
 also runs back-to-back requests on new frames for that long and reports the rate.
 Random weights (architecture cost only): SAM with ``--mask-source sam``, the backbone
 unless a checkpoint is given. Goal (issue 16): non-backbone work <= 10 % of the request,
@@ -122,6 +125,10 @@ def main() -> None:
     same_frame = time.perf_counter() - started
     request_s, floor_s = (statistics.median(f[0] for f in runs) for runs in (figure, floor))
     request_cpu, floor_cpu = (statistics.median(f[1] for f in runs) for runs in (figure, floor))
+    # the same share read inside each request: its stages other than its own backbone
+    # forward, so a floor timed slower or faster than the request's backbone cannot move it
+    stage_fraction = (statistics.median(1.0 - s["backbone"] / s["total"] for s in stages)
+                      if stages else None)
     result = {
         "benchmark": "perception", "machine": platform.processor() or platform.machine(),
         "device": args.device, "device_name": torch.cuda.get_device_name() if
@@ -132,12 +139,15 @@ def main() -> None:
         "request_s": round(request_s, 4), "backbone_alone_s": round(floor_s, 4),
         "ratio_to_floor": round(request_s / floor_s, 3),
         "non_backbone_fraction": round(1.0 - floor_s / request_s, 3),
+        "stage_non_backbone_fraction": None if stage_fraction is None else round(stage_fraction, 3),
         "cpu_ratio_to_floor": round(request_cpu / floor_cpu, 3) if floor_cpu > 0 else None,
         "same_frame_request_s": round(same_frame, 4),
         "median_stage_s": {k: round(statistics.median(s[k] for s in stages), 4)
                            for k in (stages[0] if stages else {})},
         "goal_non_backbone_fraction": GOAL_NON_BACKBONE_FRACTION,
         "meets_goal": 1.0 - floor_s / request_s <= GOAL_NON_BACKBONE_FRACTION,
+        "meets_goal_stages": stage_fraction is not None
+                             and stage_fraction <= GOAL_NON_BACKBONE_FRACTION,
         "peak_rss_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "ratios": [{"figure": f"perception request ({args.backbone}, {args.mask_source} masks, "
                               f"{args.device})", "floor": "backbone forward alone",
