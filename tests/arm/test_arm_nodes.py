@@ -57,8 +57,23 @@ class Probe:
         for status in msg.status:
             self.diagnostics.append((status.name, status.level, status.message))
 
-    def said(self, node: str, text: str) -> bool:
-        return any(node in name and text in message for name, _, message in self.diagnostics)
+    def said(self, node: str, text: str, since: int = 0) -> bool:
+        """Whether ``node`` reported ``text``, among the diagnostics from index ``since`` on."""
+        return any(node in name and text in message
+                   for name, _, message in self.diagnostics[since:])
+
+    def recent(self, node: str, count: int = 5) -> list[str]:
+        """The last ``count`` distinct messages of ``node`` (for assertion messages)."""
+        messages = [message for name, _, message in self.diagnostics if node in name]
+        return list(dict.fromkeys(reversed(messages)))[:count]
+
+    def run_targets(self, grasp: np.ndarray, timeout: float = 30.0) -> bool:
+        """Send ``grasp`` until the driver reports it started executing it (a request the
+        driver refuses, e.g. for joint states that arrived late on a loaded machine, is sent
+        again; one sent while it executes is refused as busy and moves nothing)."""
+        mark = len(self.diagnostics)
+        return self.send_targets_until(
+            grasp, lambda: self.said("driver_node", "approaching_pregrasp", since=mark), timeout)
 
     def send_targets(self, grasp: np.ndarray, retreat: float = 0.06) -> None:
         pregrasp = grasp.copy()
@@ -117,19 +132,19 @@ def test_disarmed_armed_and_stop(model):
 
         # armed: the arm reaches the lift pose above the grasp
         probe.arm()
-        probe.send_targets(grasp)
+        assert probe.run_targets(grasp), probe.recent("driver_node")
         lifted = grasp.copy()
         lifted[2, 3] += 0.10
 
         def at_lift() -> bool:
             return np.linalg.norm(model.fk_flange(probe.joints[-1])[:3, 3] - lifted[:3, 3]) < 1e-3
-        assert wait_for(at_lift, 30.0), "arm never reached the lift pose"
+        assert wait_for(at_lift, 30.0), ("arm never reached the lift pose",
+                                         probe.recent("driver_node"))
         assert wait_for(lambda: probe.said("driver_node", "done_holding"), 5.0)
 
         # stop mid-motion halts the arm
         far = grasp_target(model, (0.15, 0.2, -0.05))
-        probe.send_targets(far)
-        assert wait_for(lambda: probe.said("driver_node", "approaching_pregrasp"), 10.0)
+        assert probe.run_targets(far), probe.recent("driver_node")
         time.sleep(0.4)
         assert probe.call(probe.stop, Trigger.Request()).success
         time.sleep(0.3)
@@ -178,8 +193,7 @@ def test_sigterm_mid_motion_halts_the_arm_before_exit(model):
         assert wait_for(lambda: probe.wrist.get_subscription_count() > 0, 20.0)
         probe.arm()
         far = grasp_target(model, (0.15, 0.2, -0.05))
-        assert probe.send_targets_until(
-            far, lambda: probe.said("driver_node", "approaching_pregrasp"))
+        assert probe.run_targets(far), probe.recent("driver_node")
         time.sleep(0.5)
         driver.send_signal(signal.SIGTERM)
         assert driver.wait(timeout=10.0) == 0
