@@ -193,7 +193,8 @@ class DepthMaskSource:
             best = min(blobs, key=lambda label: np.linalg.norm(centroids[label] - centre))
         else:
             best = min(blobs, key=lambda label: float(np.nanmedian(depth_m[labels == label])))
-        left, top, box_width, box_height = (int(v) for v in stats[best, :4])
+        left, top, box_width, box_height = (int(stats[best, field]) for field in (
+            cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH, cv2.CC_STAT_HEIGHT))
         box = (slice(top, top + box_height), slice(left, left + box_width))
         mask = np.zeros(labels.shape, dtype=bool)
         np.equal(labels[box], best, out=mask[box])
