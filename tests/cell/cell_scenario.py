@@ -121,8 +121,13 @@ def write_cell_config(folder: Path, recording: Path, seed: int, tasks: Sequence[
         "keypoint_node": {"ros__parameters": {"init_seed": seed}},
         # Perception may take seconds on a loaded machine; freshness has its own tests.
         "grasp_node": {"ros__parameters": {"keypoint_timeout_s": 60.0}},
+        # Joint states may reach the driver late while perception holds both cores (0.64 s
+        # once, beside another suite: the driver disarmed, as it must, and nothing moved);
+        # staleness refusals and disarming have their own tests (tests/arm).
         "driver_node": {"ros__parameters": {"backend": "ros_ur_driver",
-                                            "hand": {"transport": "sim"}}},
+                                            "hand": {"transport": "sim"},
+                                            "sequence": {"state_timeout_s": 5.0},
+                                            "ros_ur_driver": {"state_timeout_s": 5.0}}},
     }
     path = folder / "cell.yaml"
     path.write_text(yaml.safe_dump(config))
