@@ -28,6 +28,10 @@ HOME = np.array(HOME_POSITIONS)
 FAST = ["--ros-args", "-p", "hand.enabled:=false", "-p", "limits.speed_scale:=1.0",
         "-p", "limits.max_acceleration:=[4.0, 4.0, 4.0, 4.0, 4.0, 4.0]",
         "-p", "limits.max_jerk:=[40.0, 40.0, 40.0, 40.0, 40.0, 40.0]"]
+# For the tests of motion, not of staleness: on a loaded machine joint states can reach the
+# driver later than the shipped 0.5 s, and it then disarms, as it must (the staleness test
+# below keeps 0.5 s).
+LATE_STATES_OK = ["-p", "sequence.state_timeout_s:=5.0", "-p", "ros_ur_driver.state_timeout_s:=5.0"]
 
 
 class Probe:
@@ -118,7 +122,7 @@ def grasp_target(model, shift):
 
 def test_disarmed_armed_and_stop(model):
     with ros_harness() as harness, run_node("mka_ur5_inspire", "fake_arm_node"), \
-            run_node("mka_ur5_inspire", "driver_node", FAST):
+            run_node("mka_ur5_inspire", "driver_node", FAST + LATE_STATES_OK):
         probe = Probe(harness)
         assert wait_for(lambda: len(probe.joints) > 10, 20.0), "no /joint_states from fake arm"
         assert wait_for(lambda: probe.wrist.get_subscription_count() > 0, 20.0)
@@ -185,7 +189,8 @@ def test_sigterm_mid_motion_halts_the_arm_before_exit(model):
     the controller (here fake_arm_node) stops instead of finishing the trajectory."""
     import signal
 
-    slow = ["--ros-args", "-p", "hand.enabled:=false", "-p", "limits.speed_scale:=0.3"]
+    slow = ["--ros-args", "-p", "hand.enabled:=false", "-p", "limits.speed_scale:=0.3",
+            *LATE_STATES_OK]
     with ros_harness() as harness, run_node("mka_ur5_inspire", "fake_arm_node"), \
             run_node("mka_ur5_inspire", "driver_node", slow) as driver:
         probe = Probe(harness)
