@@ -249,3 +249,27 @@ def test_the_shutdown_deadline_must_be_positive():
     from mka_msgs_py.node_tools import install_signal_halt
     with pytest.raises(ValueError, match="shutdown_deadline_s"):
         install_signal_halt(lambda: None, 0.0)
+
+
+def test_freeze_startup_heap_keeps_the_startup_heap_out_of_later_collections():
+    """What a process built before spinning is frozen (a full collection no longer scans it,
+    so it cannot pause every node's thread for long); garbage made later is still freed."""
+    import gc
+    import weakref
+
+    from mka_msgs_py.node_tools import freeze_startup_heap
+
+    class Cycle:
+        pass
+
+    try:
+        freeze_startup_heap()
+        assert gc.get_freeze_count() > 0
+        later = Cycle()
+        later.self = later
+        gone = weakref.ref(later)
+        del later
+        gc.collect()
+        assert gone() is None
+    finally:
+        gc.unfreeze()

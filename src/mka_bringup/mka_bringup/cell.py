@@ -58,7 +58,7 @@ from mka_msgs_py.contract import (BASE_FRAME, HAND_COMMAND_TOPIC, JOINT_STATES_T
 from mka_msgs_py.diagnostics import RepeatFilter, status_level, status_values
 from mka_msgs_py.images import image_to_numpy, to_rgb
 from mka_msgs_py.message_types import message_class
-from mka_msgs_py.node_tools import (declare_config, install_signal_halt,
+from mka_msgs_py.node_tools import (declare_config, freeze_startup_heap, install_signal_halt,
                                     spin_until_shutdown, task_qos)
 from mka_msgs_py.poses import pose_array_to_keypoints, pose_to_matrix
 from mka_msgs_py.stamps import stamp_to_ns
@@ -673,6 +673,7 @@ def main(argv: Optional[list[str]] = None) -> int:
             output = output / time.strftime("%Y%m%d-%H%M%S")
             output.mkdir(parents=True, exist_ok=True)
             recorder = TopicRecorder(supervisor, output / "recording")
+        freeze_startup_heap()  # every node shares this process's GIL: no full scans of it
         spinners.start(nodes)
         outcomes, overlays = run_scenario(supervisor, recorder,
                                           supervisor.config.every_frame and not args.real)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import faulthandler
+import gc
 import signal
 import threading
 import traceback
@@ -307,6 +308,18 @@ def install_signal_halt(halt: Callable[[], None],
         signal.signal(sig, handler)
 
 
+def freeze_startup_heap() -> None:
+    """Exclude every object alive now from later garbage collections (``gc.freeze``).
+
+    Call it once a process has built its nodes. The startup heap (models, scenes, message
+    types) is long-lived, and every full collection would scan it again with the GIL held,
+    so that no thread of the process runs meanwhile. In the composed cell such collections
+    grew to 0.4 s, and one of them left driver_node with joint states past its 0.5 s limit.
+    Objects created later are collected as usual."""
+    gc.collect()
+    gc.freeze()
+
+
 def spin_until_shutdown(executor: Executor, period_s: float = 0.1) -> None:
     """Spin ``executor`` until its context is shut down, waking every ``period_s``."""
     context = executor.context
@@ -345,6 +358,7 @@ def run_node_main(factory: Callable[[], Node], name: str, args: list[str] | None
         rclpy.try_shutdown()
         return 1
     install_signal_halt(getattr(node, "halt", lambda: None))
+    freeze_startup_heap()
     executor = (executor_type or SingleThreadedExecutor)()
     executor.add_node(node)
     try:
