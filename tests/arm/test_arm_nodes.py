@@ -31,7 +31,8 @@ FAST = ["--ros-args", "-p", "hand.enabled:=false", "-p", "limits.speed_scale:=1.
 # For the tests of motion, not of staleness: on a loaded machine joint states can reach the
 # driver later than the shipped 0.5 s, and it then disarms, as it must (the staleness test
 # below keeps 0.5 s).
-LATE_STATES_OK = ["-p", "sequence.state_timeout_s:=5.0", "-p", "ros_ur_driver.state_timeout_s:=5.0"]
+LATE_STATES_OK = ["-p", "sequence.state_timeout_s:=5.0",
+                  "-p", "ros_ur_driver.state_timeout_s:=5.0"]
 
 
 class Probe:
