@@ -163,7 +163,8 @@ def test_hypotheses_needed_is_the_adaptive_ransac_bound():
     from mka_perception.masks.depth_masks import hypotheses_needed
     # 50 % inliers, 3-point samples, 99 %: log(0.01) / log(1 - 0.125) = 34.5
     assert hypotheses_needed(0.5, 0.99) == pytest.approx(34.4875, abs=1e-4)
-    assert hypotheses_needed(0.9, 0.999) < hypotheses_needed(0.6, 0.999) < hypotheses_needed(0.3, 0.999)
+    needed = [hypotheses_needed(ratio, 0.999) for ratio in (0.9, 0.6, 0.3)]
+    assert needed == sorted(needed) and len(set(needed)) == 3
     assert hypotheses_needed(0.5, 1.0) == float("inf")
     assert hypotheses_needed(0.0, 0.999) == float("inf")
     assert hypotheses_needed(1.0, 0.999) == 1.0
@@ -177,7 +178,8 @@ def test_ransac_stops_once_confident_and_keeps_the_hypothesis_of_the_scored_ones
     assert hypotheses_needed(0.9, 0.999) < 8 and rng.draws == 8
     expected = one_at_a_time_ransac(points, 0.008, 8, np.random.default_rng(0))
     np.testing.assert_array_equal(normal, expected[0])
-    assert offset == expected[1] and abs(normal[2]) > 0.999 and offset == pytest.approx(0.7, abs=1e-3)
+    assert offset == expected[1]
+    assert abs(normal[2]) > 0.999 and offset == pytest.approx(0.7, abs=1e-3)
     everything = CountingRng(0)
     fit_plane_ransac(points, 0.008, 150, everything, block=8, confidence=1.0)
     assert everything.draws == 150
